@@ -1,0 +1,33 @@
+"""Regenerate (or, with --check, verify) the committed generated trailer modules.
+
+    python -m trailer_gym.derivation          # rewrite trailer_gym/dynamics/_generated/*.py
+    python -m trailer_gym.derivation --check  # exit 1 if the committed files differ
+"""
+
+import argparse
+import sys
+
+from .codegen import GENERATED_DIR, module_name, render
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m trailer_gym.derivation", description=__doc__.splitlines()[0])
+    parser.add_argument("--check", action="store_true", help="compare instead of writing")
+    args = parser.parse_args(argv)
+    stale = []
+    for rigid in (False, True):
+        path = GENERATED_DIR / f"{module_name(rigid)}.py"
+        text = render(rigid)
+        if args.check:
+            if not path.exists() or path.read_text() != text:
+                stale.append(path)
+        else:
+            path.write_text(text)
+            print(f"wrote {path}")
+    for path in stale:
+        print(f"stale: {path} (run python -m trailer_gym.derivation)", file=sys.stderr)
+    return 1 if stale else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,77 @@
+"""Road profile under the tyres: a cylindrical obstacle of diameter d0 under one wheel.
+
+The tyre contact of the trailer model is a point (eq. 9 ends the strut on the road). A literal
+point on a cylinder meets a vertical face: its height jumps and its rate, which feeds the damper of
+eq. (9), is unbounded. We therefore let the point follow the obstacle's upper contour as seen by a
+rolling tyre of radius r_w > r0 = d0/2: the path of the tyre's lowest point while it rolls over
+the cylinder (suitcase_models.md §8.5),
+
+    dz(s) = sqrt((r_w + r0)^2 - s^2) + r0 - r_w   for |s| <= s_c = 2 sqrt(r_w r0), else 0,
+
+with s the ground-X distance of the wheel from the cylinder axis. The height is continuous, peaks
+at d0 (s = 0) and enters with the finite slope 2 sqrt(r_w r0) / (r_w - r0): a kick that grows with
+speed, like the paper's obstacle on the belt. The profile is read below the strut top (the contact
+lies h * theta behind it, a second-order shift).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+NO_OBSTACLE = np.array([-1.0, 0.0, 0.0, 1.0])
+SIDES = {"right": 0, "left": 1}
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A cylinder of diameter ``diameter`` [m] lying across the path of one wheel.
+
+    ``distance`` [m]: how far that wheel travels from its start (rest position of the axle, ground
+    X = -l with the hitch at X = 0) to the cylinder's axis. ``tyre_radius`` [m]: radius of the rolling
+    tyre that shapes the profile (default 0.3 m, a 13-14 inch trailer wheel; must exceed d0/2).
+    """
+
+    diameter: float
+    side: str = "left"
+    distance: float = 5.0
+    tyre_radius: float = 0.3
+
+    def __post_init__(self) -> None:
+        if self.side not in SIDES:
+            raise ValueError(f"Obstacle.side must be one of {sorted(SIDES)}, got {self.side!r}")
+        if not (math.isfinite(self.tyre_radius) and self.tyre_radius > 0):
+            raise ValueError(f"Obstacle.tyre_radius must be a finite number > 0 [m], got {self.tyre_radius!r}")
+        if not (math.isfinite(self.diameter) and 0 < self.diameter < 2 * self.tyre_radius):
+            raise ValueError(
+                f"Obstacle.diameter must be in (0, 2 * tyre_radius) = (0, {2 * self.tyre_radius}) m, "
+                f"got {self.diameter!r}"
+            )
+        if not math.isfinite(self.distance):
+            raise ValueError(f"Obstacle.distance must be finite [m], got {self.distance!r}")
+
+    def to_array(self, l: float) -> np.ndarray:
+        """[wheel index, ground-X of the axis, r0, r_w] for the kernel (l: the trailer's towing length)."""
+        return np.array([SIDES[self.side], -l + self.distance, self.diameter / 2, self.tyre_radius])
+
+    def height(self, x: np.ndarray) -> np.ndarray:
+        """Profile height [m] at ground-X positions ``x`` of the wheel (l = 0 frame: x from the axis)."""
+        arr = self.to_array(0.0)
+        arr[1] = 0.0
+        return np.array([road_height(float(xi), arr, SIDES[self.side])[0] for xi in np.ravel(x)]).reshape(np.shape(x))
+
+
+@numba.njit(cache=True)
+def road_height(x, obstacle, wheel):
+    """(height, d height / dx) of the road under ``wheel`` (0 right, 1 left) at ground-X ``x``."""
+    if obstacle[0] != wheel:
+        return 0.0, 0.0
+    r0, rw = obstacle[2], obstacle[3]
+    s = x - obstacle[1]
+    if abs(s) >= 2.0 * math.sqrt(rw * r0):
+        return 0.0, 0.0
+    root = math.sqrt((rw + r0) ** 2 - s * s)
+    return root + r0 - rw, -s / root

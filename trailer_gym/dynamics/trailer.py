@@ -1,0 +1,268 @@
+"""Batched, pure trailer dynamics: right-hand side (eqs. 2-9) and fixed-step RK4 (paper §4).
+
+State (``STATE_NAMES``, leading batch axis)::
+
+    x = [psi, theta, phi, u, psi_d, theta_d, phi_d, u_d, s, v]
+
+with s the travel of the hitch A along X (where the road profile is read) and v = ds/dt the
+towing speed; the input is the towing acceleration a = dv/dt, held constant over each step. For a
+rigid hitch (k1 = inf) the 3-DoF equations are used and u = u_d = 0 stay exactly zero.
+
+Everything here is a pure function of arrays: params as ``TrailerParams.to_array()`` rows, road
+obstacles as ``Obstacle.to_array()`` rows. numba compiles the hot loop; the generated modules give
+the kinematics and the force laws of eqs. (7)-(9) are evaluated here on those numbers.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from ..params import PARAM_NAMES
+from ._generated import trailer_3dof as _g3
+from ._generated import trailer_4dof as _g4
+from .road import road_height
+
+STATE_NAMES = ("psi", "theta", "phi", "u", "psi_d", "theta_d", "phi_d", "u_d", "s", "v")
+N_STATE = len(STATE_NAMES)
+
+# Status codes per batch member (see ``STATUS_NAMES``); the first failure is latched.
+OK, ROLLED_OVER, JACKKNIFED, DIVERGED = 0, 1, 2, 3
+STATUS_NAMES = ("ok", "rolled_over", "jackknifed", "diverged")
+
+_KERNEL_PARAMS = ("l", "b", "e", "f", "h", "m", "k", "c", "k1", "c1", "B", "C", "D", "E",
+                  "theta_x", "theta_y", "theta_z", "g", "eps", "eps_force")  # unpacked by index in rhs_into
+if PARAM_NAMES != _KERNEL_PARAMS or any(g.EOM_TERMS_ARGS[-10:] != _KERNEL_PARAMS[:6] + _KERNEL_PARAMS[14:18] for g in (_g3, _g4)):
+    raise ImportError("generated trailer modules do not match the parameter order; regenerate them")
+
+_jit = numba.njit(cache=True, error_model="numpy")
+_eom4, _eom3 = _jit(_g4.eom_terms), _jit(_g3.eom_terms)
+_tops4 = _jit(_g4.strut_tops)
+
+
+@_jit
+def _smooth_step(x, width):
+    """H(x) = (1 + tanh(x / width)) / 2 of eq. (9); beyond |x| = 20 width tanh is +-1 in double."""
+    r = x / width
+    if r > 20.0:
+        return 1.0
+    if r < -20.0:
+        return 0.0
+    return 0.5 * (1.0 + math.tanh(r))
+
+
+@_jit
+def _suspension_force(compression, d_rate, k, c, eps, eps_force):
+    """Eq. (9): F = (k (L0 - d) - c d_rate) H(L0 - d) H(k (L0 - d) - c d_rate), with
+    (v_T - v_R) . e_z = -d_rate. It is also the vertical tyre load F_z of eq. (7)."""
+    spring = k * compression - c * d_rate
+    return spring * _smooth_step(compression, eps) * _smooth_step(spring, eps_force)
+
+
+@_jit
+def _tyre_forces(v_lat_R, v_long_R, load_R, v_lat_L, v_long_L, load_L, B, C, D, E):
+    """Eqs. (7)-(8): Magic Formula lateral forces at slips alpha = -atan(v_lat / v_long), both wheels.
+
+    atan2 equals the paper's atan for v_long > 0 and stays bounded when a wheel rolls backwards.
+    The two wheels are interleaved step by step so that their chains of library calls overlap.
+    """
+    BaR = -B * math.atan2(v_lat_R, v_long_R)
+    BaL = -B * math.atan2(v_lat_L, v_long_L)
+    aR = math.atan(BaR)
+    aL = math.atan(BaL)
+    aR = math.atan(BaR - E * (BaR - aR))
+    aL = math.atan(BaL - E * (BaL - aL))
+    return load_R * D * math.sin(C * aR), load_L * D * math.sin(C * aL)
+
+
+@_jit
+def _solve_ldlt(M00, M01, M02, M03, M11, M12, M13, M22, M23, M33, r0, r1, r2, r3):
+    """Solve M x = r for symmetric positive definite 4x4 M by LDL^T, unrolled (no arrays).
+
+    A 3x3 system is solved exactly by passing M03 = M13 = M23 = 0, M33 = 1, r3 = 0. A matrix that
+    is not positive definite (a diverged state) gives NaN.
+    """
+    d0 = M00
+    l10, l20, l30 = M01 / d0, M02 / d0, M03 / d0
+    d1 = M11 - l10 * l10 * d0
+    l21 = (M12 - l20 * l10 * d0) / d1
+    l31 = (M13 - l30 * l10 * d0) / d1
+    d2 = M22 - l20 * l20 * d0 - l21 * l21 * d1
+    l32 = (M23 - l30 * l20 * d0 - l31 * l21 * d1) / d2
+    d3 = M33 - l30 * l30 * d0 - l31 * l31 * d1 - l32 * l32 * d2
+    if not (d0 > 0.0 and d1 > 0.0 and d2 > 0.0 and d3 > 0.0):
+        return math.nan, math.nan, math.nan, math.nan
+    y1 = r1 - l10 * r0
+    y2 = r2 - l20 * r0 - l21 * y1
+    y3 = r3 - l30 * r0 - l31 * y1 - l32 * y2
+    x3 = y3 / d3
+    x2 = y2 / d2 - l32 * x3
+    x1 = y1 / d1 - l21 * x2 - l31 * x3
+    x0 = r0 / d0 - l10 * x1 - l20 * x2 - l30 * x3
+    return x0, x1, x2, x3
+
+
+@_jit
+def accelerations(psi, theta, phi, u, psid, thetad, phid, ud, s, v, a, p, obstacle):
+    """Generalized accelerations and wheel loads (psi_dd, theta_dd, phi_dd, u_dd, F_R, F_L).
+
+    Scalars in, tuple out (p: the 20 parameters, obstacle: its 4 numbers, both tuples), so the hot
+    loop allocates and reference-counts nothing.
+    """
+    l, b, e, f, h, m, k, c, k1, c1, B, C, D, E, tx, ty, tz, g, eps, eps_force = p
+    rigid = math.isinf(k1)
+    if rigid:
+        u = ud = 0.0
+    sps, cps, sth, cth = math.sin(psi), math.cos(psi), math.sin(theta), math.cos(theta)
+    sph, cph = math.sin(phi), math.cos(phi)
+
+    # road under each tyre, read below the strut tops (x_top: ground-X offset from A)
+    xR, xdR, xL, xdL = _tops4(sps, cps, sth, cth, sph, cph, psid, thetad, phid, v, l, b)
+    zR, slopeR = road_height(s + xR, obstacle, 0)
+    zL, slopeL = road_height(s + xL, obstacle, 1)
+    zdR, zdL = slopeR * xdR, slopeL * xdL
+
+    if rigid:
+        (M00, M01, M02, M11, M12, M22, in0, in1, in2, gr0, gr1, gr2,
+         dR, ddR, vlatR, vlongR, JtR0, JtR1, JtR2, JsR0, JsR1, JsR2,
+         dL, ddL, vlatL, vlongL, JtL0, JtL1, JtL2, JsL0, JsL1, JsL2) = _eom3(
+            sps, cps, sth, cth, sph, cph, psid, thetad, phid, v, a, zR, zdR, zL, zdL, l, b, e, f, h, m, tx, ty, tz, g)
+        M03 = M13 = M23 = in3 = gr3 = JtR3 = JsR3 = JtL3 = JsL3 = 0.0
+        M33 = 1.0  # the u row is removed: u_dd = 0 exactly
+    else:
+        (M00, M01, M02, M03, M11, M12, M13, M22, M23, M33, in0, in1, in2, in3, gr0, gr1, gr2, gr3,
+         dR, ddR, vlatR, vlongR, JtR0, JtR1, JtR2, JtR3, JsR0, JsR1, JsR2, JsR3,
+         dL, ddL, vlatL, vlongL, JtL0, JtL1, JtL2, JtL3, JsL0, JsL1, JsL2, JsL3) = _eom4(
+            sps, cps, sth, cth, sph, cph, psid, thetad, phid, ud, v, a, zR, zdR, zL, zdL, l, b, e, f, h, m, tx, ty, tz, g)
+
+    L0 = h + m * g * (l - e) / (2.0 * k * l)  # static free length (paper §3)
+    FsR = _suspension_force(L0 - dR, ddR, k, c, eps, eps_force)
+    FsL = _suspension_force(L0 - dL, ddL, k, c, eps, eps_force)
+    FtR, FtL = _tyre_forces(vlatR, vlongR, FsR, vlatL, vlongL, FsL, B, C, D, E)
+    hitch = 0.0 if rigid else -k1 * u - c1 * ud
+
+    # eq. (6): Q = sum_P (d v_P / d q_dot)^T F_P; then M q_dd = Q - inertial (eq. 2)
+    r0 = gr0 + JsR0 * FsR + JtR0 * FtR + JsL0 * FsL + JtL0 * FtL - in0
+    r1 = gr1 + JsR1 * FsR + JtR1 * FtR + JsL1 * FsL + JtL1 * FtL - in1
+    r2 = gr2 + JsR2 * FsR + JtR2 * FtR + JsL2 * FsL + JtL2 * FtL - in2
+    r3 = gr3 + JsR3 * FsR + JtR3 * FtR + JsL3 * FsL + JtL3 * FtL + hitch - in3
+    q0, q1, q2, q3 = _solve_ldlt(M00, M01, M02, M03, M11, M12, M13, M22, M23, M33, r0, r1, r2, r3)
+    return q0, q1, q2, q3, FsR, FsL
+
+
+@_jit
+def _derivative(x, a, p, obstacle, out):
+    """out = x_dot; returns the wheel loads (F_R, F_L)."""
+    q0, q1, q2, q3, FR, FL = accelerations(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9],
+                                           a, p, obstacle)
+    out[0], out[1], out[2], out[3] = x[4], x[5], x[6], x[7]
+    out[4], out[5], out[6], out[7] = q0, q1, q2, q3
+    out[8], out[9] = x[9], a
+    return FR, FL
+
+
+@_jit
+def _status(x, roll_limit, yaw_limit):
+    total = 0.0
+    for i in range(N_STATE):
+        total += x[i]
+    if not math.isfinite(total):  # a NaN or inf anywhere makes the sum non-finite
+        return DIVERGED
+    if abs(x[2]) > roll_limit:
+        return ROLLED_OVER
+    if abs(x[0]) > yaw_limit:
+        return JACKKNIFED
+    return OK
+
+
+@_jit
+def _rk4_member(x, accel, p, obstacle, dt, n_steps, roll_limit, yaw_limit, loads):
+    """Advance one trailer n_steps RK4 steps in place; returns (status code, steps taken).
+
+    Stops at the first step whose end state fails (``_status``) and leaves x at that state.
+    ``loads`` receives the wheel loads at the final state.
+    """
+    if math.isinf(p[8]):  # rigid hitch: u stays exactly 0
+        x[3] = x[7] = 0.0
+    k1, k2, k3, k4, xs = np.empty(N_STATE), np.empty(N_STATE), np.empty(N_STATE), np.empty(N_STATE), np.empty(N_STATE)
+    for step in range(n_steps):
+        _derivative(x, accel, p, obstacle, k1)
+        for i in range(N_STATE):
+            xs[i] = x[i] + 0.5 * dt * k1[i]
+        _derivative(xs, accel, p, obstacle, k2)
+        for i in range(N_STATE):
+            xs[i] = x[i] + 0.5 * dt * k2[i]
+        _derivative(xs, accel, p, obstacle, k3)
+        for i in range(N_STATE):
+            xs[i] = x[i] + dt * k3[i]
+        _derivative(xs, accel, p, obstacle, k4)
+        for i in range(N_STATE):
+            x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        status = _status(x, roll_limit, yaw_limit)
+        if status != OK:
+            return status, step + 1
+    loads[0], loads[1] = _derivative(x, accel, p, obstacle, k1)  # loads at the final state
+    return OK, n_steps
+
+
+def _make_advance(parallel: bool):
+    @numba.njit(cache=True, parallel=parallel, error_model="numpy")
+    def advance(x, accel, p, obstacle, dt, n_steps, roll_limit, yaw_limit, loads, status, steps):
+        for j in numba.prange(x.shape[0]):
+            if status[j] != OK:
+                steps[j] = 0
+                continue
+            pj, oj = p[j], obstacle[j]
+            params = (pj[0], pj[1], pj[2], pj[3], pj[4], pj[5], pj[6], pj[7], pj[8], pj[9],
+                      pj[10], pj[11], pj[12], pj[13], pj[14], pj[15], pj[16], pj[17], pj[18], pj[19])
+            status[j], steps[j] = _rk4_member(x[j], accel[j], params, (oj[0], oj[1], oj[2], oj[3]), dt,
+                                              n_steps, roll_limit, yaw_limit, loads[j])
+
+    return advance
+
+
+_advance_serial = _make_advance(False)
+_advance_parallel = _make_advance(True)
+PARALLEL_THRESHOLD = 8  # below this batch size threads cost more than they save
+
+
+def advance(x, accel, params, obstacles, dt, n_steps, roll_limit, yaw_limit, loads, status, steps):
+    """Advance every live member of the batch by ``n_steps`` RK4 steps, in place (the kernel).
+
+    x (n, 10), accel (n,), params (n, 20), obstacles (n, 4), loads (n, 2), status (n,) int8,
+    steps (n,) int64 receives the steps each member took (fewer where it failed on the way).
+    Members whose status is not OK are left untouched. This is the one hot loop: ``step`` and
+    ``simulate`` call it.
+    """
+    kernel = _advance_parallel if x.shape[0] >= PARALLEL_THRESHOLD else _advance_serial
+    kernel(x, accel, params, obstacles, dt, int(n_steps), float(roll_limit), float(yaw_limit), loads, status, steps)
+
+
+def step(x, accel, params, obstacles, dt, n_steps=1, roll_limit=math.pi / 3, yaw_limit=math.pi / 2):
+    """Pure batched step: returns (new x, wheel loads, status, steps taken); inputs are not modified."""
+    x = np.array(x, dtype=np.float64, ndmin=2)
+    n = x.shape[0]
+    accel = np.ascontiguousarray(np.broadcast_to(np.asarray(accel, dtype=np.float64), (n,)))
+    params = np.ascontiguousarray(np.broadcast_to(params, (n, len(PARAM_NAMES))), dtype=np.float64)
+    obstacles = np.ascontiguousarray(np.broadcast_to(obstacles, (n, 4)), dtype=np.float64)
+    loads, status, steps = np.empty((n, 2)), np.zeros(n, dtype=np.int8), np.zeros(n, dtype=np.int64)
+    advance(x, accel, params, obstacles, dt, n_steps, roll_limit, yaw_limit, loads, status, steps)
+    return x, loads, status, steps
+
+
+def rhs(x, a, params, obstacles) -> tuple[np.ndarray, np.ndarray]:
+    """Batched right-hand side: (x_dot (n, 10), wheel loads (n, 2)) for states x (n, 10)."""
+    x, params, obstacles = np.atleast_2d(x), np.atleast_2d(params), np.atleast_2d(obstacles)
+    n = x.shape[0]
+    a = np.broadcast_to(np.asarray(a, dtype=np.float64), (n,))
+    params = np.broadcast_to(params, (n, len(PARAM_NAMES)))
+    obstacles = np.broadcast_to(obstacles, (n, 4))
+    xdot, loads = np.empty((n, N_STATE)), np.empty((n, 2))
+    for j in range(n):
+        xj = np.array(x[j], dtype=np.float64)
+        if math.isinf(params[j][8]):
+            xj[3] = xj[7] = 0.0
+        loads[j] = _derivative(xj, float(a[j]), tuple(map(float, params[j])), tuple(map(float, obstacles[j])), xdot[j])
+    return xdot, loads

@@ -1,0 +1,144 @@
+"""Typed, frozen, validated parameters of the trailer model.
+
+Field names are the paper's symbols (Horvath & Takacs 2020, Fig. 3 and eqs. 3-9). Defaults are the
+Fig. 5 parameter set; the paper gives no inertia tensor, so ``theta_x`` and ``theta_z`` are
+calibrated (reference.md §3) by ``python -m trailer_gym.calibration`` to put the 4-DoF model's
+unstable speed window at the 10 and 26 m/s read off Fig. 5b.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+FIG5 = "paper Fig. 5"
+
+
+def _p(default: float, unit: str, meaning: str, source: str):
+    return field(default=default, metadata={"unit": unit, "meaning": meaning, "source": source})
+
+
+@dataclass(frozen=True)
+class TrailerParams:
+    """Parameters of the 4-DoF trailer (SI units; see each field's metadata for meaning and source).
+
+    ======== ======== ===================================================== ==========================
+    field    unit     meaning                                               default source
+    ======== ======== ===================================================== ==========================
+    l        m        towing length, hitch A to axle                        Fig. 5
+    b        m        half track width (track 2b)                           Fig. 5
+    e        m        centre of mass ahead of the axle                      Fig. 5
+    f        m        centre of mass above the roll axis (hitch height)     Fig. 5
+    h        m        hitch / roll-axis / strut-top height above the road   Fig. 5
+    m        kg       trailer mass                                          Fig. 5
+    k        N/m      suspension + tyre stiffness per wheel, eq. (9)        Fig. 5
+    c        N s/m    suspension + tyre damping per wheel, eq. (9)          Fig. 5
+    k1       N/m      lateral hitch stiffness (inf: rigid hitch, 3 DoF)     Fig. 5b
+    c1       N s/m    lateral hitch damping                                 Fig. 5b
+    B        1/rad    Magic Formula stiffness factor, eq. (7)               Fig. 4
+    C        1        Magic Formula shape factor                            Fig. 4
+    D        1        Magic Formula peak factor (friction coefficient)      Fig. 4
+    E        1        Magic Formula curvature factor (<= 1)                 Fig. 4
+    theta_x  kg m^2   roll inertia about C, eq. (5)                         calibrated, reference §3
+    theta_y  kg m^2   pitch inertia about C                                 box of width 2.0 m
+    theta_z  kg m^2   yaw inertia about C                                   calibrated, reference §3
+    g        m/s^2    gravitational acceleration                            reference §4
+    eps      m        smoothing width of H(L0 - d) in eq. (9)               reference §1
+    eps_force N       smoothing width of H(F) in eq. (9); None: k * eps     reference §1
+    ======== ======== ===================================================== ==========================
+
+    Physically meaningless values raise ``ValueError`` naming the field and its allowed range.
+    Unstable but possible values (e.g. k below the critical stiffnesses) are accepted.
+    """
+
+    l: float = _p(3.0, "m", "towing length, hitch A to axle", FIG5)
+    b: float = _p(0.8, "m", "half track width", FIG5)
+    e: float = _p(1.0, "m", "centre of mass ahead of the axle", FIG5)
+    f: float = _p(1.0, "m", "centre of mass above the roll axis", FIG5)
+    h: float = _p(0.5, "m", "hitch and strut-top height above the road", FIG5)
+    m: float = _p(3000.0, "kg", "trailer mass", FIG5)
+    k: float = _p(60000.0, "N/m", "suspension stiffness per wheel", FIG5)
+    c: float = _p(6000.0, "N s/m", "suspension damping per wheel", FIG5)
+    k1: float = _p(10000.0, "N/m", "lateral hitch stiffness; math.inf selects the rigid hitch", FIG5 + "b")
+    c1: float = _p(100.0, "N s/m", "lateral hitch damping", FIG5 + "b")
+    B: float = _p(10.0, "1/rad", "Magic Formula stiffness factor", "paper Fig. 4")
+    C: float = _p(1.9, "1", "Magic Formula shape factor", "paper Fig. 4")
+    D: float = _p(1.0, "1", "Magic Formula peak factor", "paper Fig. 4")
+    E: float = _p(0.97, "1", "Magic Formula curvature factor", "paper Fig. 4")
+    theta_x: float = _p(1754.4, "kg m^2", "roll inertia about C", "calibrated: python -m trailer_gym.calibration")
+    theta_y: float = _p(2725.7, "kg m^2", "pitch inertia about C",
+                        "theta_x + theta_z - m W^2/6, homogeneous box of width W = 2.0 m")
+    theta_z: float = _p(2971.3, "kg m^2", "yaw inertia about C", "calibrated: python -m trailer_gym.calibration")
+    g: float = _p(9.81, "m/s^2", "gravitational acceleration", "reference.md §4")
+    eps: float = _p(1e-3, "m", "smoothing width of H(L0 - d), eq. (9)", "reference.md §1 (paper gives none)")
+    eps_force: float | None = _p(None, "N", "smoothing width of H(F), eq. (9); None means k * eps",
+                                 "reference.md §1 (paper gives none)")
+
+    def __post_init__(self) -> None:
+        for f_ in dataclasses.fields(self):
+            value = getattr(self, f_.name)
+            if f_.name == "eps_force" and value is None:
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+                raise TypeError(f"TrailerParams.{f_.name} must be a real number, got {value!r}")
+            object.__setattr__(self, f_.name, float(value))
+        positive = ["l", "b", "h", "m", "k", "B", "C", "D", "theta_x", "theta_y", "theta_z", "g", "eps"]
+        for name in positive:
+            self._require(name, lambda x: math.isfinite(x) and x > 0, "a finite number > 0")
+        for name in ("c", "c1"):
+            self._require(name, lambda x: math.isfinite(x) and x >= 0, "a finite number >= 0")
+        self._require("k1", lambda x: x > 0 and not math.isnan(x), "> 0 (math.inf for a rigid hitch)")
+        self._require("E", lambda x: math.isfinite(x) and x <= 1, "a finite number <= 1 (Pacejka)")
+        self._require("e", lambda x: math.isfinite(x) and -self.l < x < self.l,
+                      f"in (-l, l) = ({-self.l}, {self.l}) m so that the wheels carry load")
+        self._require("f", lambda x: math.isfinite(x) and x > -self.h, f"> -h = {-self.h} m (C above the road)")
+        if self.eps_force is not None:
+            self._require("eps_force", lambda x: math.isfinite(x) and x > 0, "a finite number > 0 or None")
+        tx, ty, tz = self.theta_x, self.theta_y, self.theta_z
+        if not (tx + ty >= tz and ty + tz >= tx and tz + tx >= ty):
+            raise ValueError(
+                "TrailerParams.theta_x, theta_y, theta_z must satisfy the triangle inequalities of a rigid "
+                f"body's principal inertias, got {tx}, {ty}, {tz} kg m^2"
+            )
+
+    def _require(self, name: str, ok, allowed: str) -> None:
+        value = getattr(self, name)
+        if not ok(value):
+            unit = next(f_.metadata["unit"] for f_ in dataclasses.fields(self) if f_.name == name)
+            raise ValueError(f"TrailerParams.{name} must be {allowed} [{unit}], got {value!r}")
+
+    # derived quantities
+    @property
+    def rigid_hitch(self) -> bool:
+        """k1 = inf: the 3-DoF model with u = 0 (paper §3.2)."""
+        return math.isinf(self.k1)
+
+    @property
+    def force_smoothing(self) -> float:
+        """Resolved smoothing width of H(F) in eq. (9) [N]."""
+        return self.k * self.eps if self.eps_force is None else self.eps_force
+
+    @property
+    def free_length(self) -> float:
+        """Static spring free length L0 = h + m g (l - e) / (2 k l) (paper §3) [m]."""
+        return self.h + self.m * self.g * (self.l - self.e) / (2 * self.k * self.l)
+
+    @property
+    def static_wheel_load(self) -> float:
+        """Vertical load on each tyre in rectilinear motion, m g (l - e) / (2 l) [N]."""
+        return self.m * self.g * (self.l - self.e) / (2 * self.l)
+
+    def replace(self, **changes) -> TrailerParams:
+        return dataclasses.replace(self, **changes)
+
+    def to_array(self) -> np.ndarray:
+        """Values in ``PARAM_NAMES`` order (k1 = inf kept; eps_force resolved)."""
+        values = {f_.name: getattr(self, f_.name) for f_ in dataclasses.fields(self)}
+        values["eps_force"] = self.force_smoothing
+        return np.array([values[n] for n in PARAM_NAMES], dtype=np.float64)
+
+
+PARAM_NAMES = tuple(f_.name for f_ in dataclasses.fields(TrailerParams))
