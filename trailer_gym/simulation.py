@@ -17,6 +17,7 @@ from .dynamics.road import NO_OBSTACLE, Obstacle
 from .params import TrailerParams
 
 DEFAULT_ROLL_LIMIT = math.pi / 3  # [rad] past any static tipping angle, short of the strut singularity at pi/2
+DEFAULT_PITCH_LIMIT = math.pi / 3  # [rad] tipped about the lateral axis (k < k_cr of eq. 14)
 DEFAULT_YAW_LIMIT = math.pi / 2  # [rad] jack-knife: the tyre slip of eq. (8) loses its meaning
 
 
@@ -44,7 +45,7 @@ class SimulationResult:
 
     ``q`` = [psi, theta, phi, u] [rad, rad, rad, m], ``qd`` their rates, ``wheel_loads`` the vertical
     tyre loads [right, left] in N (eq. 9), ``s`` the hitch travel [m], ``v`` the towing speed [m/s].
-    ``status`` is "ok", "rolled_over", "jackknifed" or "diverged"; ``status_time`` [s] is when a failure
+    ``status`` is "ok", "rolled_over", "pitched_over", "jackknifed" or "diverged"; ``status_time`` [s] is when a failure
     was detected (None for ok). Records stop at the last valid state: nothing non-finite is returned.
     """
 
@@ -79,7 +80,8 @@ def _check_positive(name: str, value: float) -> float:
 def simulate_batch(params: TrailerParams | Sequence[TrailerParams], t_end: float, dt: float = 1e-3,
                    x0: np.ndarray | None = None, speed: float | SpeedProfile = 20.0,
                    obstacle: Obstacle | Sequence[Obstacle | None] | None = None, record_every: int | None = None,
-                   roll_limit: float = DEFAULT_ROLL_LIMIT, yaw_limit: float = DEFAULT_YAW_LIMIT,
+                   roll_limit: float = DEFAULT_ROLL_LIMIT, pitch_limit: float = DEFAULT_PITCH_LIMIT,
+                   yaw_limit: float = DEFAULT_YAW_LIMIT,
                    n: int | None = None) -> list[SimulationResult]:
     """Simulate a batch of trailers for ``t_end`` seconds with RK4 step ``dt``.
 
@@ -118,7 +120,8 @@ def simulate_batch(params: TrailerParams | Sequence[TrailerParams], t_end: float
     chunk = 1 if callable_accel else record_every
 
     loads, status, steps = np.empty((n, 2)), np.zeros(n, dtype=np.int8), np.zeros(n, dtype=np.int64)
-    core.advance(x, np.zeros(n), p_arr, o_arr, dt, 0, roll_limit, yaw_limit, loads, status, steps)  # loads at t=0
+    limits = (roll_limit, pitch_limit, yaw_limit)
+    core.advance(x, np.zeros(n), p_arr, o_arr, dt, 0, *limits, loads, status, steps)  # loads at t = 0
     rec_t, rec_x, rec_loads = [0.0], [x.copy()], [loads.copy()]
     fail_step = np.full(n, -1)
     step = 0
@@ -128,7 +131,7 @@ def simulate_batch(params: TrailerParams | Sequence[TrailerParams], t_end: float
         if not math.isfinite(a):
             raise ValueError(f"speed profile acceleration must be finite, got {a!r} at t = {step * dt}")
         before = status.copy()
-        core.advance(x, np.full(n, a), p_arr, o_arr, dt, m, roll_limit, yaw_limit, loads, status, steps)
+        core.advance(x, np.full(n, a), p_arr, o_arr, dt, m, *limits, loads, status, steps)
         failed = (before == core.OK) & (status != core.OK)
         fail_step[failed] = step + steps[failed]  # the step whose end state failed
         step += m
@@ -153,9 +156,10 @@ def simulate_batch(params: TrailerParams | Sequence[TrailerParams], t_end: float
 
 def simulate(params: TrailerParams, t_end: float, dt: float = 1e-3, x0: np.ndarray | None = None,
              speed: float | SpeedProfile = 20.0, obstacle: Obstacle | None = None, record_every: int | None = None,
-             roll_limit: float = DEFAULT_ROLL_LIMIT, yaw_limit: float = DEFAULT_YAW_LIMIT) -> SimulationResult:
+             roll_limit: float = DEFAULT_ROLL_LIMIT, pitch_limit: float = DEFAULT_PITCH_LIMIT,
+             yaw_limit: float = DEFAULT_YAW_LIMIT) -> SimulationResult:
     """Simulate one trailer; see ``simulate_batch`` for the arguments."""
     if not isinstance(params, TrailerParams):
         raise TypeError(f"params must be a TrailerParams, got {type(params).__name__}")
     return simulate_batch(params, t_end, dt, x0=x0, speed=speed, obstacle=obstacle, record_every=record_every,
-                          roll_limit=roll_limit, yaw_limit=yaw_limit, n=1)[0]
+                          roll_limit=roll_limit, pitch_limit=pitch_limit, yaw_limit=yaw_limit, n=1)[0]

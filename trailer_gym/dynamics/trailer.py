@@ -29,8 +29,8 @@ STATE_NAMES = ("psi", "theta", "phi", "u", "psi_d", "theta_d", "phi_d", "u_d", "
 N_STATE = len(STATE_NAMES)
 
 # Status codes per batch member (see ``STATUS_NAMES``); the first failure is latched.
-OK, ROLLED_OVER, JACKKNIFED, DIVERGED = 0, 1, 2, 3
-STATUS_NAMES = ("ok", "rolled_over", "jackknifed", "diverged")
+OK, ROLLED_OVER, PITCHED_OVER, JACKKNIFED, DIVERGED = 0, 1, 2, 3, 4
+STATUS_NAMES = ("ok", "rolled_over", "pitched_over", "jackknifed", "diverged")
 
 _KERNEL_PARAMS = ("l", "b", "e", "f", "h", "m", "k", "c", "k1", "c1", "B", "C", "D", "E",
                   "theta_x", "theta_y", "theta_z", "g", "eps", "eps_force")  # unpacked by index in rhs_into
@@ -164,7 +164,7 @@ def _derivative(x, a, p, obstacle, out):
 
 
 @_jit
-def _status(x, roll_limit, yaw_limit):
+def _status(x, roll_limit, pitch_limit, yaw_limit):
     total = 0.0
     for i in range(N_STATE):
         total += x[i]
@@ -172,13 +172,15 @@ def _status(x, roll_limit, yaw_limit):
         return DIVERGED
     if abs(x[2]) > roll_limit:
         return ROLLED_OVER
+    if abs(x[1]) > pitch_limit:
+        return PITCHED_OVER
     if abs(x[0]) > yaw_limit:
         return JACKKNIFED
     return OK
 
 
 @_jit
-def _rk4_member(x, accel, p, obstacle, dt, n_steps, roll_limit, yaw_limit, loads):
+def _rk4_member(x, accel, p, obstacle, dt, n_steps, roll_limit, pitch_limit, yaw_limit, loads):
     """Advance one trailer n_steps RK4 steps in place; returns (status code, steps taken).
 
     Stops at the first step whose end state fails (``_status``) and leaves x at that state.
@@ -200,7 +202,7 @@ def _rk4_member(x, accel, p, obstacle, dt, n_steps, roll_limit, yaw_limit, loads
         _derivative(xs, accel, p, obstacle, k4)
         for i in range(N_STATE):
             x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-        status = _status(x, roll_limit, yaw_limit)
+        status = _status(x, roll_limit, pitch_limit, yaw_limit)
         if status != OK:
             return status, step + 1
     loads[0], loads[1] = _derivative(x, accel, p, obstacle, k1)  # loads at the final state
@@ -209,7 +211,7 @@ def _rk4_member(x, accel, p, obstacle, dt, n_steps, roll_limit, yaw_limit, loads
 
 def _make_advance(parallel: bool):
     @numba.njit(cache=True, parallel=parallel, error_model="numpy")
-    def advance(x, accel, p, obstacle, dt, n_steps, roll_limit, yaw_limit, loads, status, steps):
+    def advance(x, accel, p, obstacle, dt, n_steps, roll_limit, pitch_limit, yaw_limit, loads, status, steps):
         for j in numba.prange(x.shape[0]):
             if status[j] != OK:
                 steps[j] = 0
@@ -218,7 +220,7 @@ def _make_advance(parallel: bool):
             params = (pj[0], pj[1], pj[2], pj[3], pj[4], pj[5], pj[6], pj[7], pj[8], pj[9],
                       pj[10], pj[11], pj[12], pj[13], pj[14], pj[15], pj[16], pj[17], pj[18], pj[19])
             status[j], steps[j] = _rk4_member(x[j], accel[j], params, (oj[0], oj[1], oj[2], oj[3]), dt,
-                                              n_steps, roll_limit, yaw_limit, loads[j])
+                                              n_steps, roll_limit, pitch_limit, yaw_limit, loads[j])
 
     return advance
 
@@ -228,7 +230,7 @@ _advance_parallel = _make_advance(True)
 PARALLEL_THRESHOLD = 8  # below this batch size threads cost more than they save
 
 
-def advance(x, accel, params, obstacles, dt, n_steps, roll_limit, yaw_limit, loads, status, steps):
+def advance(x, accel, params, obstacles, dt, n_steps, roll_limit, pitch_limit, yaw_limit, loads, status, steps):
     """Advance every live member of the batch by ``n_steps`` RK4 steps, in place (the kernel).
 
     x (n, 10), accel (n,), params (n, 20), obstacles (n, 4), loads (n, 2), status (n,) int8,
@@ -237,10 +239,11 @@ def advance(x, accel, params, obstacles, dt, n_steps, roll_limit, yaw_limit, loa
     ``simulate`` call it.
     """
     kernel = _advance_parallel if x.shape[0] >= PARALLEL_THRESHOLD else _advance_serial
-    kernel(x, accel, params, obstacles, dt, int(n_steps), float(roll_limit), float(yaw_limit), loads, status, steps)
+    kernel(x, accel, params, obstacles, dt, int(n_steps), float(roll_limit), float(pitch_limit), float(yaw_limit), loads, status, steps)
 
 
-def step(x, accel, params, obstacles, dt, n_steps=1, roll_limit=math.pi / 3, yaw_limit=math.pi / 2):
+def step(x, accel, params, obstacles, dt, n_steps=1, roll_limit=math.pi / 3, pitch_limit=math.pi / 3,
+         yaw_limit=math.pi / 2):
     """Pure batched step: returns (new x, wheel loads, status, steps taken); inputs are not modified."""
     x = np.array(x, dtype=np.float64, ndmin=2)
     n = x.shape[0]
@@ -248,7 +251,7 @@ def step(x, accel, params, obstacles, dt, n_steps=1, roll_limit=math.pi / 3, yaw
     params = np.ascontiguousarray(np.broadcast_to(params, (n, len(PARAM_NAMES))), dtype=np.float64)
     obstacles = np.ascontiguousarray(np.broadcast_to(obstacles, (n, 4)), dtype=np.float64)
     loads, status, steps = np.empty((n, 2)), np.zeros(n, dtype=np.int8), np.zeros(n, dtype=np.int64)
-    advance(x, accel, params, obstacles, dt, n_steps, roll_limit, yaw_limit, loads, status, steps)
+    advance(x, accel, params, obstacles, dt, n_steps, roll_limit, pitch_limit, yaw_limit, loads, status, steps)
     return x, loads, status, steps
 
 

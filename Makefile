@@ -1,0 +1,31 @@
+# Quick start: `make demo` (main job) and `make test` (test suite); each sets up .venv itself.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+.PHONY: demo test test-fast bench figures regenerate clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e ".[dev]"
+	touch $(STAMP)
+
+demo: $(STAMP)  ## main job: the paper's stability analysis and simulations as figures in docs/figures
+	$(PY) -m trailer_gym.figures --out docs/figures
+
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+test-fast: $(STAMP)
+	$(PY) -m pytest -q -m "not slow"
+
+bench: $(STAMP)
+	$(PY) bench/bench_trailer.py
+
+regenerate: $(STAMP)  ## rewrite the generated equations of motion
+	$(PY) -m trailer_gym.derivation
+
+clean:
+	rm -rf $(VENV) .pytest_cache
