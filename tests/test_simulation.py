@@ -156,3 +156,29 @@ def test_bad_parameters_name_the_field():
     with pytest.raises(ValueError, match="dt must be"):
         simulate(TrailerParams(), 1.0, dt=0.0)
     TrailerParams(k=500.0, k1=math.inf, c=0.0)  # unstable but possible: accepted
+
+
+def test_rk4_stability_limit_separates_decay_from_blow_up(params):
+    v = 1.0
+    limit = analysis.rk4_stable_dt(params, v)
+    x0 = initial_state(v, phi=1e-4, psi=1e-4)
+    amp = {}
+    for dt in (0.97 * limit, 1.3 * limit):
+        x, _, status, _ = core.step(x0, 0.0, params.to_array(), NO_OBSTACLE, dt, round(20.0 / dt))
+        amp[dt] = np.abs(x[0, :8]).max() if status[0] == core.OK else np.inf
+    below, above = amp.values()
+    # above the limit the stiff tyre mode (lambda ~ -730 1/s) grows into a spurious numerical
+    # oscillation that the tyre saturation keeps finite: garbage no status flag would catch
+    assert below < 1e-6 and above > 1e-3
+    with pytest.raises(ValueError, match="RK4 stability limit"):
+        simulate(params, 1.0, dt=1.3 * limit, speed=v)
+
+
+def test_importing_the_package_loads_no_optional_dependency():
+    import subprocess
+    import sys
+
+    code = ("import sys, trailer_gym, trailer_gym.analysis; "
+            "bad = [m for m in ('sympy', 'matplotlib', 'torch', 'stable_baselines3', 'agents') if m in sys.modules]; "
+            "assert not bad, bad")
+    subprocess.run([sys.executable, "-c", code], check=True)

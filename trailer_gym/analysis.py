@@ -8,6 +8,7 @@ copy of eqs. (11)-(13). The closed forms of eqs. (14), (17), (18) are in ``criti
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 
@@ -95,6 +96,30 @@ def unstable_speed_range(params: TrailerParams, v_min: float = 1.0, v_max: float
     if start is not None:
         windows.append((start, v_max))
     return windows
+
+
+def _rk4_amplification(z: np.ndarray) -> np.ndarray:
+    return np.abs(1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24)
+
+
+@functools.lru_cache(maxsize=256)
+def rk4_stable_dt(params: TrailerParams, v: float) -> float:
+    """Largest fixed RK4 step [s] that keeps every decaying mode of the linearisation at v decaying.
+
+    A necessary condition only: lift-off and the smoothed steps of eq. (9) stiffen the nonlinear
+    model further. The tyre damping grows as 1/v, so the bound shrinks at low speed.
+    """
+    roots = characteristic_roots(params, v)
+    decaying = roots[roots.real < 0]
+    if decaying.size == 0:
+        return math.inf
+    stable = lambda dt: bool(np.all(_rk4_amplification(dt * decaying) <= 1.0))  # noqa: E731
+    hi = 3.0 / np.abs(decaying).max()  # the real-axis limit of RK4 is 2.785
+    lo = 1e-6 * hi
+    while hi - lo > 1e-9 * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if stable(mid) else (lo, mid)
+    return lo
 
 
 def critical_stiffnesses(params: TrailerParams) -> tuple[float, float, float]:

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .analysis import rk4_stable_dt
 from .dynamics import trailer as core
 from .dynamics.road import NO_OBSTACLE, Obstacle
 from .params import TrailerParams
@@ -104,6 +105,11 @@ def simulate_batch(params: TrailerParams | Sequence[TrailerParams], t_end: float
     if any(s_ != n for s_ in sizes):
         raise ValueError(f"batch sizes disagree: {sizes}")
     plist, p_arr = _params_rows(params, n)
+    for p in set(plist):
+        limit = rk4_stable_dt(p, profile.v0)
+        if dt > limit:
+            raise ValueError(f"dt = {dt} s exceeds the RK4 stability limit {limit:.4g} s of this trailer at "
+                             f"v = {profile.v0} m/s (analysis.rk4_stable_dt); use a smaller dt")
     obstacles = [obstacle] * n if obstacle is None or isinstance(obstacle, Obstacle) else list(obstacle)
     o_arr = np.stack([NO_OBSTACLE if o is None else o.to_array(p.l) for o, p in zip(obstacles, plist)])
     x = np.tile(initial_state(profile.v0), (n, 1)) if x0 is None else np.array(np.broadcast_to(x0, (n, core.N_STATE)), dtype=np.float64)
