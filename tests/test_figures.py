@@ -1,0 +1,56 @@
+"""The figure CLI (python -m trailer_gym.figures) draws five valid PNGs; --quick keeps it fast."""
+
+import math
+
+import pytest
+
+pytest.importorskip("matplotlib")
+
+from trailer_gym import figures  # noqa: E402
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+NAMES = ("fig5a_stiffness.png", "fig5b_speed.png", "fig6_rocking.png", "fig7a_bifurcation.png", "fig7b_ef_chart.png")
+
+
+def test_quick_cli_writes_five_valid_pngs(tmp_path):
+    paths = figures.main(["--out", str(tmp_path), "--quick"])
+    assert sorted(p.name for p in paths) == sorted(NAMES)
+    for name in NAMES:
+        path = tmp_path / name
+        assert path.is_file(), name
+        data = path.read_bytes()
+        assert data[:8] == PNG_SIGNATURE, name
+        assert data[12:16] == b"IHDR", name
+        width, height = int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+        assert width >= 400 and height >= 300, (name, width, height)
+        assert len(data) > 20_000, (name, len(data))  # a drawn figure, not an empty canvas
+        assert data[-8:-4] == b"IEND", name
+
+
+def test_only_option_and_return_value(tmp_path):
+    paths = figures.main(["--out", str(tmp_path / "sub"), "--quick", "--only", "fig5b"])
+    assert [p.name for p in paths] == ["fig5b_speed.png"]
+    assert paths[0].read_bytes()[:8] == PNG_SIGNATURE
+
+
+def test_scenarios_are_what_the_figures_claim():
+    """Fig. 6 is linearly unstable (growing rocking); Fig. 7a's k has a linear instability window."""
+    from trailer_gym import analysis
+
+    p6 = figures.fig6_params()
+    assert math.isinf(p6.k1) and p6.k == 75000.0
+    assert analysis.rightmost_root(p6, figures.FIG6["speed"]).real > 0
+    assert analysis.rightmost_root(p6.replace(c=6000.0), figures.FIG6["speed"]).real < 0
+    windows = analysis.unstable_speed_range(figures.fig7a_params(), figures.FIG7A["v_min"], figures.FIG7A["v_max"])
+    assert len(windows) == 1
+    lo, hi = windows[0]
+    assert figures.FIG7A["v_min"] < lo < hi < figures.FIG7A["v_max"]
+
+
+def test_missing_matplotlib_names_the_extra(tmp_path, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "matplotlib.figure", None)  # makes the lazy import fail
+    with pytest.raises(ImportError, match=r"pip install trailer_gym\[plots\]"):
+        figures.main(["--out", str(tmp_path), "--quick", "--only", "fig5b"])
+    assert not (tmp_path / "fig5b_speed.png").exists()

@@ -1,0 +1,513 @@
+"""Figures 5-7 of Horvath & Takacs (2020), drawn from trailer_gym's own model.
+
+    python -m trailer_gym.figures --out docs/figures [--quick] [--only fig6 fig7a ...]
+
+One function per figure; each computes its data with ``trailer_gym.analysis`` (linear stability)
+or ``trailer_gym.simulate_batch`` (nonlinear simulations) and returns the path of the PNG it wrote.
+``--quick`` coarsens every grid (used by the tests); the physics and the scenarios are the same.
+
+The scenarios of the simulated figures are module constants (``FIG6``, ``FIG7A``) so that the
+README and the tests can quote them. Why these values: see the docstrings of ``fig6_rocking`` and
+``fig7a_bifurcation``. matplotlib is an optional dependency (``pip install trailer_gym[plots]``);
+it is imported lazily and drawn on an Agg canvas, so no global backend is changed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import textwrap
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import analysis
+from .params import TrailerParams
+from .simulation import initial_state, simulate, simulate_batch
+
+PAPER = "Horvath & Takacs 2020"
+
+# Fig. 6: rigid hitch (3 DoF), k = 75 kN/m as in the paper; small c (reference.md §4: the dynamic
+# instability of eqs. 17-18 is gone for c > ~450 N s/m). c = 0 itself leaves the pitch mode
+# undamped: over minutes energy drains into pitch and the rocking dies, so a little damping is used.
+FIG6 = dict(k=75000.0, k1=math.inf, c=100.0, speed=15.0, phi0_deg=6.0, t_end=60.0, dt=1e-3)
+
+# Fig. 7a: 4 DoF with the paper's k = 75 kN/m, everything else the Fig. 5 defaults (c = 6000 N s/m).
+FIG7A = dict(k=75000.0, v_min=4.0, v_max=48.0, dv=0.5, t_settle=150.0, window=10.0, dt=2e-3,
+             seed_deg=0.5, down_start_deg=20.0, fresh_deg=(1.0, 12.0, 24.0, 26.0))
+
+
+@dataclass(frozen=True)
+class Grids:
+    """Resolution of every figure (full or ``--quick``)."""
+
+    n_k: int = 400            # Fig. 5a stiffness samples
+    n_v: int = 400            # Fig. 5b / 7a speed samples of the linear curves
+    fig7a_dv: float = FIG7A["dv"]
+    fig7a_t_settle: float = FIG7A["t_settle"]
+    fig7a_window: float = FIG7A["window"]
+    fig7a_fresh: tuple = FIG7A["fresh_deg"]
+    n_e: int = 50             # Fig. 7b grid
+    n_f: int = 50
+    chart_speeds: int = 79    # Fig. 7b speed scan, 1..40 m/s (0.5 m/s steps)
+
+
+FULL = Grids()
+QUICK = Grids(n_k=60, n_v=60, fig7a_dv=4.0, fig7a_t_settle=30.0, fig7a_window=5.0, fig7a_fresh=(1.0, 26.0),
+              n_e=10, n_f=10, chart_speeds=14)
+
+
+# ---------------------------------------------------------------------------------------------
+# plotting helpers
+
+def _figure(nrows: int = 1, ncols: int = 1, figsize=(7.5, 5.0), **kw):
+    """A matplotlib Figure on an Agg canvas (lazy import; no pyplot, no global backend switch)."""
+    try:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise ImportError(
+            "trailer_gym.figures needs matplotlib, an optional dependency: pip install trailer_gym[plots]"
+        ) from exc
+    fig = Figure(figsize=figsize, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(nrows, ncols, squeeze=False, **kw)
+    return fig, axes
+
+
+def _caption(fig, text: str, width: int = 118) -> None:
+    text = "\n".join(textwrap.fill(line, width, break_on_hyphens=False, subsequent_indent="  ") for line in text.splitlines())
+    fig.supxlabel(text, fontsize=7.5, color="0.25", x=0.01, ha="left", multialignment="left")
+
+
+def _save(fig, out_dir: Path | str, name: str) -> Path:
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / name
+    fig.savefig(path, dpi=130)
+    return path
+
+
+def _params_text(p: TrailerParams, names: Sequence[str]) -> str:
+    def fmt(n):
+        value = getattr(p, n)
+        if math.isinf(value):
+            return f"{n}=inf"
+        return f"{n}={value:g}"
+    return ", ".join(fmt(n) for n in names)
+
+
+_GEOMETRY = ("l", "b", "e", "f", "h", "m")
+_TYRE = ("B", "C", "D", "E")
+_INERTIA = ("theta_x", "theta_y", "theta_z")
+
+
+def _full_params_text(p: TrailerParams, extra: Sequence[str] = ()) -> str:
+    return (f"{_params_text(p, _GEOMETRY)} [m, kg]; {_params_text(p, ('k', 'c', 'k1', 'c1'))} [N/m, N s/m]; "
+            f"{_params_text(p, _TYRE)}; {_params_text(p, _INERTIA)} kg m^2" + "".join(f"; {x}" for x in extra))
+
+
+# ---------------------------------------------------------------------------------------------
+# Fig. 5a
+
+def _rightmost_real(p: TrailerParams, v: float, coords=None) -> float:
+    return analysis.rightmost_root(p, v, coords).real
+
+
+def _largest_real_root(p: TrailerParams, v: float, coords=None) -> float:
+    """Largest purely real characteristic root (the divergence root; -inf if there is none)."""
+    roots = analysis.characteristic_roots(p, v, coords)
+    scale = 1e-9 * max(1.0, float(np.abs(roots).max()))
+    real = roots.real[np.abs(roots.imag) <= scale]
+    return float(real.max()) if real.size else -math.inf
+
+
+def fig5a_stiffness(out_dir: Path | str, quick: bool = False, v: float = 20.0) -> Path:
+    """Re of the rightmost root vs suspension stiffness k, rigid hitch (3 DoF), v = 20 m/s (Fig. 5a).
+
+    The c = 0 curve is the setting of eqs. (17)-(18) and uses the yaw-roll subsystem (psi, phi):
+    at c = 0 the decoupled pitch root sits on Re = 0 and would mask the lateral curve. The
+    c = 6000 N s/m curve (Fig. 5 value) uses all three coordinates (psi, theta, phi).
+    """
+    g = QUICK if quick else FULL
+    base = TrailerParams().replace(k1=math.inf)
+    k_cr, k_cr1, k_cr2 = analysis.critical_stiffnesses(base)
+    ks = np.geomspace(1e3, 2e5, g.n_k)
+    ks = np.unique(np.concatenate([ks, [k_cr1 * 0.999, k_cr1 * 1.001, k_cr2 * 0.999, k_cr2 * 1.001]]))
+    lateral = ("psi", "phi")
+    re0 = np.array([_rightmost_real(base.replace(k=k, c=0.0), v, lateral) for k in ks])
+    real0 = np.array([_largest_real_root(base.replace(k=k, c=0.0), v, lateral) for k in ks])
+    re6 = np.array([_rightmost_real(base.replace(k=k, c=6000.0), v) for k in ks])
+
+    fig, axes = _figure(2, 1, figsize=(7.5, 6.8), sharex=True, height_ratios=(1.0, 1.3))
+    for ax, zoom in zip(axes[:, 0], (False, True)):
+        ax.axhline(0.0, color="k", lw=0.8)
+        ax.axvspan(k_cr1, k_cr2, color="tab:red", alpha=0.08, lw=0)
+        ax.plot(ks, re0, color="tab:red", lw=1.8, label="c = 0, yaw-roll subsystem (psi, phi): rightmost root")
+        if zoom:
+            ax.plot(ks, np.where(np.isfinite(real0), real0, np.nan), color="k", lw=1.2, ls=":", zorder=4,
+                    label="c = 0: largest real (divergence) root")
+        ax.plot(ks, re6, color="tab:blue", lw=1.5, ls="--", label="c = 6000 N s/m, all of (psi, theta, phi)")
+        for kk, name, style in ((k_cr, "k_cr eq.(14)", ":"), (k_cr1, "k_cr1 eq.(17)", "-"), (k_cr2, "k_cr2 eq.(18)", "-")):
+            ax.axvline(kk, color="0.3", lw=1.0, ls=style)
+        ax.set_xscale("log")
+        ax.set_ylabel("Re $\\lambda_{max}$ [1/s]")
+        ax.grid(alpha=0.3, which="both", lw=0.5)
+    top, bottom = axes[0, 0], axes[1, 0]
+    bottom.set_ylim(-0.12, 0.12)
+    for kk, name in ((k_cr, f"k_cr = {k_cr:.0f}\n(pitch, eq. 14)"), (k_cr1, f"k_cr1 = {k_cr1:.0f}\n(eq. 17)"),
+                     (k_cr2, f"k_cr2 = {k_cr2:.0f}\n(eq. 18)")):
+        top.annotate(name + " N/m", (kk, 1.0), xycoords=("data", "axes fraction"), xytext=(3, -3),
+                     textcoords="offset points", va="top", fontsize=7.5)
+    bottom.text(math.sqrt(k_cr1 * k_cr2), 0.1, "dynamic instability\n(growing rocking/snaking)", ha="center",
+                va="top", fontsize=8, color="tab:red")
+    bottom.text(0.5 * (1e3 * 1.2 + k_cr1) / 2, -0.1, "static\n(falls over)", ha="center", va="bottom", fontsize=8,
+                color="tab:red")
+    bottom.set_xlabel("suspension stiffness k [N/m]")
+    top.set_title(f"Rigid hitch (3 DoF), v = {v:g} m/s: rightmost characteristic root (cf. {PAPER}, Fig. 5a)",
+                  fontsize=9.5)
+    bottom.set_title("zoom near Re = 0", fontsize=8.5)
+    bottom.legend(fontsize=7.5, loc="lower right")
+    _caption(fig, "Vertical lines: closed forms (14), (17), (18) (analysis.critical_stiffnesses); k1 = inf. "
+                  "At k_cr1 a real root leaves the right half-plane while a complex pair is already unstable, so the "
+                  "max-Re curve does not cross zero there (dotted: the real root does). Pitch (theta) is left out of the "
+                  "c = 0 curve: undamped, its roots sit on Re = 0.\n" + _full_params_text(base.replace(c=0.0)))
+    return _save(fig, out_dir, "fig5a_stiffness.png")
+
+
+# ---------------------------------------------------------------------------------------------
+# Fig. 5b
+
+def fig5b_speed(out_dir: Path | str, quick: bool = False) -> Path:
+    """Re of the rightmost root vs towing speed v, default 4-DoF model (Fig. 5b)."""
+    g = QUICK if quick else FULL
+    p = TrailerParams()
+    vs = np.linspace(1.0, 40.0, g.n_v)
+    re = np.array([_rightmost_real(p, v) for v in vs])
+    windows = analysis.unstable_speed_range(p, 1.0, 40.0)
+
+    fig, axes = _figure(figsize=(7.5, 4.8))
+    ax = axes[0, 0]
+    ax.axhline(0.0, color="k", lw=0.8)
+    for lo, hi in windows:
+        ax.axvspan(lo, hi, color="tab:red", alpha=0.12, lw=0, label=f"linearly unstable: {lo:.2f} - {hi:.2f} m/s")
+        for edge in (lo, hi):
+            ax.axvline(edge, color="tab:red", lw=0.8, ls="--")
+            ax.annotate(f"{edge:.1f} m/s", (edge, 0.97), xycoords=("data", "axes fraction"), xytext=(3, 0),
+                        textcoords="offset points", fontsize=8, color="tab:red", va="top")
+    ax.plot(vs, re, color="tab:blue", lw=1.8, label="rightmost root, 4 DoF (psi, theta, phi, u)")
+    ax.set_xlabel("towing speed v [m/s]")
+    ax.set_ylabel("Re $\\lambda_{max}$ [1/s]")
+    ax.set_ylim(max(-1.5, float(re.min()) - 0.05), max(0.1, float(re.max()) + 0.05))
+    ax.set_xlim(vs[0], vs[-1])
+    ax.grid(alpha=0.3, lw=0.5)
+    ax.legend(fontsize=8, loc="lower right")
+    ax.set_title(f"4-DoF trailer, flexible hitch: unstable speed range (cf. {PAPER}, Fig. 5b)", fontsize=9.5)
+    _caption(fig, "Window from analysis.unstable_speed_range (sign changes of max Re, refined by Brent's method). "
+                  "theta_x, theta_z calibrated so that the window is 10-26 m/s as read off the paper (reference.md §3).\n"
+                  + _full_params_text(p))
+    return _save(fig, out_dir, "fig5b_speed.png")
+
+
+# ---------------------------------------------------------------------------------------------
+# Fig. 6
+
+def fig6_params() -> TrailerParams:
+    return TrailerParams().replace(k=FIG6["k"], k1=FIG6["k1"], c=FIG6["c"])
+
+
+def fig6_rocking(out_dir: Path | str, quick: bool = False) -> Path:
+    """Time histories of psi, theta, phi and the wheel loads: rigid hitch, k = 75 kN/m (Fig. 6).
+
+    Scenario (``FIG6``): c = 100 N s/m, v = 15 m/s, initial roll 6 deg at rest (below the ~9.4 deg
+    at which a wheel unloads statically). With c = 6000 the rectilinear motion is stable at
+    k = 75 kN/m; for c below ~450 N s/m the complex pair of eqs. (17)-(18) is unstable (growth
+    ~0.035 1/s here), the roll oscillation grows, the wheels start to lift off alternately after
+    ~25 s and the motion settles by ~50 s on a rocking cycle of ~17 deg that persists (checked to
+    300 s) without rolling over. Exact c = 0 grows too, but its undamped pitch mode soaks up the
+    energy over minutes and the rocking then dies out, so it is not a clean picture of Fig. 6.
+    """
+    p = fig6_params()
+    v = FIG6["speed"]
+    res = simulate(p, FIG6["t_end"], dt=FIG6["dt"], x0=initial_state(v, phi=math.radians(FIG6["phi0_deg"])), speed=v)
+    lam = analysis.rightmost_root(p, v)
+    static = p.static_wheel_load
+    lifted = res.wheel_loads < 0.01 * static
+    first = res.t[np.argmax(lifted.any(axis=1))] if lifted.any() else None
+
+    fig, axes = _figure(4, 1, figsize=(7.5, 8.0), sharex=True)
+    names = (("psi", 0, "yaw $\\psi$ [deg]"), ("theta", 1, "pitch $\\vartheta$ [deg]"), ("phi", 2, "roll $\\varphi$ [deg]"))
+    for ax, (_, i, label) in zip(axes[:3, 0], names):
+        ax.plot(res.t, np.degrees(res.q[:, i]), lw=0.8, color="tab:blue")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3, lw=0.5)
+    ax = axes[3, 0]
+    ax.plot(res.t, res.wheel_loads[:, 0] / 1e3, lw=0.8, color="tab:red", label="right wheel $F_R$")
+    ax.plot(res.t, res.wheel_loads[:, 1] / 1e3, lw=0.8, color="tab:green", label="left wheel $F_L$", alpha=0.85)
+    ax.axhline(static / 1e3, color="0.4", lw=0.8, ls=":", label=f"static load {static / 1e3:.2f} kN")
+    ax.set_ylabel("wheel load [kN]")
+    ax.set_xlabel("time t [s]")
+    ax.set_xlim(0, res.t[-1])
+    ax.grid(alpha=0.3, lw=0.5)
+    ax.legend(fontsize=7.5, loc="upper left", ncol=3)
+    axes[0, 0].set_title(f"Rigid hitch, k = {p.k:g} N/m: growth to large-amplitude rocking (cf. {PAPER}, Fig. 6)",
+                         fontsize=9.5)
+    tail = res.t > res.t[-1] - 10.0
+    extra = [f"v = {v:g} m/s, initial roll {FIG6['phi0_deg']:g} deg (all rates 0), RK4 dt = {FIG6['dt'] * 1e3:g} ms, "
+             f"status: {res.status}",
+             f"linear: rightmost root {lam.real:+.3f} {lam.imag:+.2f}i 1/s; first lift-off at "
+             f"{'-' if first is None else f'{first:.1f} s'}; last 10 s: max|phi| = "
+             f"{np.degrees(np.abs(res.q[tail, 2]).max()):.1f} deg"]
+    _caption(fig, "c well below ~450 N s/m (above it the 3-DoF rectilinear motion is stable at k = 75 kN/m, reference.md §4); "
+                  "the wheels lift off alternately (load = 0) once the roll amplitude passes ~(L0-h)/b.\n"
+                  + _full_params_text(p, extra[:1]) + "\n" + extra[1])
+    return _save(fig, out_dir, "fig6_rocking.png")
+
+
+# ---------------------------------------------------------------------------------------------
+# Fig. 7a
+
+def fig7a_params() -> TrailerParams:
+    return TrailerParams().replace(k=FIG7A["k"])
+
+
+def _state_of(res, j=-1) -> np.ndarray:
+    return np.concatenate([res.q[j], res.qd[j], [res.s[j], res.v[j]]])
+
+
+def _summary(res, window: float, static_load: float) -> tuple[float, bool]:
+    """(max |phi| [deg] over the last ``window`` seconds, whether a wheel lifted off in it)."""
+    tail = res.t > res.t[-1] - window
+    amp = float(np.degrees(np.abs(res.q[tail, 2]).max()))
+    lift = bool((res.wheel_loads[tail] < 0.01 * static_load).any())
+    return amp, lift
+
+
+def bifurcation_sweeps(p: TrailerParams, speeds: np.ndarray, t_settle: float, window: float, dt: float,
+                       seed_deg: float, down_start_deg: float) -> dict:
+    """Brute-force continuation in v, up and down, run together as a batch of two.
+
+    Each speed starts from the previous speed's final state (s reset to 0, v set to the new
+    speed) and runs ``t_settle`` seconds; the amplitude is max |phi| over the last ``window``.
+    Where a branch had settled on the rectilinear motion (amplitude < seed) it is re-seeded with
+    a ``seed_deg`` roll kick, else an unstable straight motion would never be left. The up-sweep
+    starts from rectilinear motion + seed at the lowest speed, the down-sweep from a
+    ``down_start_deg`` roll at the highest. A branch that rolls over restarts from the seed.
+    """
+    n = len(speeds)
+    orders = (np.arange(n), np.arange(n)[::-1])
+    seed = math.radians(seed_deg)
+    x = np.stack([initial_state(speeds[0], phi=seed), initial_state(speeds[-1], phi=math.radians(down_start_deg))])
+    out = {name: dict(amp=np.full(n, np.nan), lift=np.zeros(n, bool), status=[""] * n) for name in ("up", "down")}
+    static = p.static_wheel_load
+    settled = [False, False]
+    for step in range(n):
+        idx = [orders[0][step], orders[1][step]]
+        for j in range(2):
+            x[j, 8], x[j, 9] = 0.0, speeds[idx[j]]
+            if settled[j]:
+                x[j, 2] += seed
+        results = simulate_batch(p, t_settle, dt=dt, x0=x, speed=float(speeds[idx[0]]))
+        for j, (name, res) in enumerate(zip(("up", "down"), results)):
+            o, i = out[name], idx[j]
+            o["status"][i] = res.status
+            if res.status == "ok":
+                o["amp"][i], o["lift"][i] = _summary(res, window, static)
+                x[j] = _state_of(res)
+                settled[j] = o["amp"][i] < seed_deg
+            else:
+                x[j] = initial_state(speeds[idx[j]])
+                settled[j] = True
+    return out
+
+
+def fresh_starts(p: TrailerParams, speeds: np.ndarray, phi0_deg: Sequence[float], t_settle: float, window: float,
+                 dt: float) -> dict:
+    """Independent runs from rest with roll phi0 at every speed (one parallel batch)."""
+    cases = [(v, a) for a in phi0_deg for v in speeds]
+    x0 = np.stack([initial_state(v, phi=math.radians(a)) for v, a in cases])
+    results = simulate_batch(p, t_settle, dt=dt, x0=x0, speed=float(speeds[0]))
+    static = p.static_wheel_load
+    rows = []
+    for (v, a), res in zip(cases, results):
+        amp, lift = _summary(res, window, static) if res.ok else (math.nan, False)
+        rows.append((v, a, res.status, amp, lift))
+    return rows
+
+
+def fig7a_bifurcation(out_dir: Path | str, quick: bool = False) -> Path:
+    """Brute-force bifurcation diagram of the 4-DoF model, k = 75 kN/m (Fig. 7a).
+
+    With the default c = 6000 N s/m and the calibrated inertias, k = 75 kN/m has a linear
+    instability window of about 7.7-44.3 m/s, so the diagram is not trivial. Speeds 4..48 m/s
+    (``FIG7A``) cover both Hopf points. Top: steady roll amplitude of the up- and down-sweeps and of
+    fresh starts from several initial roll angles; roll-overs are marked. Bottom: Re of the
+    rightmost root.
+
+    What it shows (full grid): the amplitude grows continuously from 0 at both Hopf points (slow
+    transients, no coexisting large cycle outside the window: both look supercritical here, not
+    the subcritical Hopf the paper suspects); inside, a lift-off rocking branch (12-20 deg) and a
+    snaking branch without lift-off (5-8 deg) coexist for about 34.8-36 m/s (the up- and
+    down-sweeps jump at different speeds; checked with dt = 1 ms over 300 s). Fresh starts from
+    26 deg roll over below ~38 m/s (static tipping), those from <= 24 deg never do.
+    """
+    g = QUICK if quick else FULL
+    p = fig7a_params()
+    speeds = np.arange(FIG7A["v_min"], FIG7A["v_max"] + 1e-9, g.fig7a_dv)
+    dt = FIG7A["dt"]
+    sweeps = bifurcation_sweeps(p, speeds, g.fig7a_t_settle, g.fig7a_window, dt, FIG7A["seed_deg"],
+                                FIG7A["down_start_deg"])
+    fresh = fresh_starts(p, speeds, g.fig7a_fresh, g.fig7a_t_settle, g.fig7a_window, dt)
+    vs = np.linspace(FIG7A["v_min"], FIG7A["v_max"], g.n_v)
+    re = np.array([_rightmost_real(p, v) for v in vs])
+    windows = analysis.unstable_speed_range(p, FIG7A["v_min"], FIG7A["v_max"])
+    lift_angle = math.degrees((p.free_length - p.h) / p.b)
+
+    fig, axes = _figure(2, 1, figsize=(7.5, 7.2), sharex=True, height_ratios=(2.2, 1.0))
+    top, bottom = axes[0, 0], axes[1, 0]
+    for ax in (top, bottom):
+        for lo, hi in windows:
+            ax.axvspan(lo, hi, color="tab:red", alpha=0.08, lw=0)
+        ax.grid(alpha=0.3, lw=0.5)
+    fv = np.array([r[0] for r in fresh])
+    fa = np.array([r[3] for r in fresh])
+    ok = np.array([r[2] == "ok" for r in fresh])
+    top.scatter(fv[ok], fa[ok], s=14, color="0.55", zorder=2, label="fresh starts from rest, roll "
+                + ", ".join(f"{a:g}" for a in g.fig7a_fresh) + " deg")
+    rolled = [(r[0], r[1]) for r in fresh if r[2] == "rolled_over"]
+    other = [(r[0], r[1], r[2]) for r in fresh if r[2] not in ("ok", "rolled_over")]
+    if rolled:
+        rv, ra = np.array(rolled).T
+        top.scatter(rv, ra, marker="x", s=30, color="tab:red", zorder=3,
+                    label="rolled over (plotted at its initial roll)")
+    if other:
+        ov, oa = np.array([o[:2] for o in other]).T
+        top.scatter(ov, oa, marker="+", s=30, color="k", zorder=3, label="other failure (" +
+                    ", ".join(sorted({o[2] for o in other})) + ")")
+    for name, color, marker, shift in (("up", "tab:blue", "^", -0.12), ("down", "tab:orange", "v", 0.12)):
+        o = sweeps[name]
+        top.plot(speeds + shift, o["amp"], color=color, lw=1.0, alpha=0.8, zorder=3)
+        lift = o["lift"]
+        top.scatter(speeds[lift] + shift, o["amp"][lift], marker=marker, s=30, color=color, zorder=4,
+                    label=f"sweep {name}: wheel lift-off (filled)")
+        top.scatter(speeds[~lift] + shift, o["amp"][~lift], marker=marker, s=30, facecolors="white",
+                    edgecolors=color, zorder=4, label=f"sweep {name}: both wheels on the ground (open)")
+        bad = [i for i, s in enumerate(o["status"]) if s != "ok"]
+        if bad:
+            top.scatter(speeds[bad] + shift, np.zeros(len(bad)), marker="x", s=40, color=color, zorder=5,
+                        label=f"sweep {name}: rolled over (restarted)")
+    top.axhline(lift_angle, color="0.3", lw=0.8, ls=":")
+    top.annotate(f"static lift-off angle (L0-h)/b = {lift_angle:.1f} deg", (speeds[-1], lift_angle),
+                 xytext=(0, 2), textcoords="offset points", fontsize=7.5, color="0.3", ha="right")
+    top.set_ylabel("steady roll amplitude max|$\\varphi$| [deg]")
+    top.set_ylim(-1.0, max(g.fig7a_fresh) + 10.0)
+    top.legend(fontsize=6.5, loc="upper center", ncol=2, framealpha=0.9)
+    top.set_title(f"4 DoF, k = {p.k:g} N/m: brute-force bifurcation diagram (cf. {PAPER}, Fig. 7a)", fontsize=9.5)
+    bottom.axhline(0.0, color="k", lw=0.8)
+    bottom.plot(vs, re, color="tab:blue", lw=1.6)
+    for lo, hi in windows:
+        for edge in (lo, hi):
+            if FIG7A["v_min"] < edge < FIG7A["v_max"]:
+                bottom.axvline(edge, color="tab:red", lw=0.8, ls="--")
+                bottom.annotate(f"{edge:.1f}", (edge, 0.03), xycoords=("data", "axes fraction"), xytext=(3, 0),
+                                textcoords="offset points", fontsize=8, color="tab:red")
+    bottom.set_ylabel("Re $\\lambda_{max}$ [1/s]")
+    bottom.set_xlabel("towing speed v [m/s]")
+    bottom.set_xlim(speeds[0] - 1, speeds[-1] + 1)
+    _caption(fig, f"Each speed: {g.fig7a_t_settle:g} s of RK4 (dt = {dt * 1e3:g} ms), amplitude over the last "
+                  f"{g.fig7a_window:g} s. Sweeps: continuation from the previous speed's final state, re-seeded "
+                  f"with a {FIG7A['seed_deg']:g} deg roll kick where it had settled; the down-sweep starts from "
+                  f"{FIG7A['down_start_deg']:g} deg roll. Shaded: linearly unstable. Markers offset +-0.12 m/s. Near "
+                  f"the Hopf points growth and decay rates tend to 0, so the transients outlast the settling time and "
+                  f"the points there scatter.\n"
+                  + _full_params_text(p))
+    return _save(fig, out_dir, "fig7a_bifurcation.png")
+
+
+# ---------------------------------------------------------------------------------------------
+# Fig. 7b
+
+def stability_chart(p: TrailerParams, es: np.ndarray, fs: np.ndarray, speeds: np.ndarray) -> np.ndarray:
+    """max over ``speeds`` of Re(rightmost root), on the grid (len(fs), len(es))."""
+    worst = np.empty((len(fs), len(es)))
+    for i, f in enumerate(fs):
+        for j, e in enumerate(es):
+            q = p.replace(e=float(e), f=float(f))
+            worst[i, j] = max(_rightmost_real(q, v) for v in speeds)
+    return worst
+
+
+def fig7b_ef_chart(out_dir: Path | str, quick: bool = False) -> Path:
+    """(e, f) chart: green where the rectilinear motion is linearly stable at every v in 1..40 m/s (Fig. 7b)."""
+    g = QUICK if quick else FULL
+    p = TrailerParams()
+    es = np.linspace(-0.5, 2.5, g.n_e)
+    fs = np.linspace(-0.3, 2.0, g.n_f)
+    speeds = np.linspace(1.0, 40.0, g.chart_speeds)
+    worst = stability_chart(p, es, fs, speeds)
+    unstable = worst > 0.0
+
+    from matplotlib.colors import ListedColormap
+
+    fig, axes = _figure(figsize=(7.0, 5.8))
+    ax = axes[0, 0]
+    de, df = es[1] - es[0], fs[1] - fs[0]
+    ax.imshow(unstable.astype(float), origin="lower", aspect="auto", cmap=ListedColormap(["#4caf50", "#e53935"]),
+              vmin=0, vmax=1, extent=(es[0] - de / 2, es[-1] + de / 2, fs[0] - df / 2, fs[-1] + df / 2))
+    if 0 < unstable.sum() < unstable.size and min(len(es), len(fs)) >= 3:
+        ax.contour(es, fs, worst, levels=[0.0], colors="k", linewidths=0.8)
+    ax.plot([p.e], [p.f], marker="*", ms=12, color="w", mec="k", label=f"Fig. 5 default (e, f) = ({p.e:g}, {p.f:g}) m")
+    ax.set_xlabel("e: centre of mass ahead of the axle [m]")
+    ax.set_ylabel("f: centre of mass above the hitch / roll axis [m]")
+    from matplotlib.patches import Patch
+
+    handles = [Patch(color="#4caf50", label="stable for all v in 1-40 m/s"),
+               Patch(color="#e53935", label="unstable for some v in 1-40 m/s")]
+    handles += ax.get_legend_handles_labels()[0]
+    ax.legend(handles=handles, fontsize=8, loc="upper left", framealpha=0.9)
+    ax.set_title(f"Linear stability of the rectilinear motion over (e, f), 4 DoF (cf. {PAPER}, Fig. 7b)", fontsize=9.5)
+    frac = unstable.mean()
+    _caption(fig, f"Grid {len(es)} x {len(fs)}; at each point max Re of the rightmost root over {len(speeds)} speeds "
+                  f"1-40 m/s (unstable: > 0; a window narrower than {speeds[1] - speeds[0]:.2f} m/s can be missed). "
+                  f"Black line: max Re = 0. Unstable fraction of the chart: {frac:.0%}. Inertias held at their defaults; the "
+                  f"default (e, f) lies in the unstable set (its 10-26 m/s window, Fig. 5b).\n"
+                  + _full_params_text(p))
+    return _save(fig, out_dir, "fig7b_ef_chart.png")
+
+
+# ---------------------------------------------------------------------------------------------
+
+FIGURES = {
+    "fig5a": fig5a_stiffness,
+    "fig5b": fig5b_speed,
+    "fig6": fig6_rocking,
+    "fig7a": fig7a_bifurcation,
+    "fig7b": fig7b_ef_chart,
+}
+
+
+def main(argv: Sequence[str] | None = None) -> list[Path]:
+    parser = argparse.ArgumentParser(prog="python -m trailer_gym.figures",
+                                     description=f"Draw the figures 5-7 of {PAPER} as PNGs.")
+    parser.add_argument("--out", default="docs/figures", help="output folder (created if missing)")
+    parser.add_argument("--quick", action="store_true", help="coarse grids, short settling (tests, < 30 s)")
+    parser.add_argument("--only", nargs="+", choices=sorted(FIGURES), help="draw only these figures")
+    args = parser.parse_args(None if argv is None else [str(a) for a in argv])
+    _figure(1, 1)  # fail early with the install hint if matplotlib is missing
+    paths = []
+    t_all = time.perf_counter()
+    for name in args.only or FIGURES:
+        t0 = time.perf_counter()
+        path = FIGURES[name](args.out, quick=args.quick)
+        paths.append(path)
+        print(f"{path}  ({time.perf_counter() - t0:.1f} s)", flush=True)
+    print(f"total {time.perf_counter() - t_all:.1f} s", flush=True)
+    return paths
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

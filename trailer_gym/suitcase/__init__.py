@@ -1,0 +1,14 @@
+"""The rocking two-wheeled towed suitcase (suitcase_models.md).
+
+- ``spatial`` / ``simulate_suitcase``: the non-smooth, non-holonomic spatial model of §8;
+- ``planar_rocking``: the planar Suherman et al. (1997) oracle with delayed restoring moment (§5);
+- ``critical_obstacle``: the largest survived obstacle at a speed, the basin of Fig. 2b.
+"""
+
+from .basin import basin_boundary, critical_obstacle
+from .params import SUITCASE_PARAM_NAMES, SuitcaseParams
+from .planar import planar_rocking
+from .simulation import SuitcaseEvent, SuitcaseObstacle, SuitcaseResult, simulate_suitcase, suitcase_initial_state
+
+__all__ = ["SUITCASE_PARAM_NAMES", "SuitcaseEvent", "SuitcaseObstacle", "SuitcaseParams", "SuitcaseResult",
+           "basin_boundary", "critical_obstacle", "planar_rocking", "simulate_suitcase", "suitcase_initial_state"]

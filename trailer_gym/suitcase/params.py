@@ -1,0 +1,113 @@
+"""Typed, frozen, validated parameters of the rocking two-wheeled suitcase (suitcase_models.md §8).
+
+The seed paper's suitcase (its ref. [7]) publishes no numbers, so the default is a plausible
+cabin-size case, documented field by field: a 55 x 40 x 20 cm box of 10 kg (a full cabin bag)
+with 60 mm wheels at its bottom rear corners and the telescopic handle pulled out to 0.95 m,
+held at 0.80 m (an adult's hand height when walking).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+CABIN = "cabin-size case 55 x 40 x 20 cm, 10 kg (module docstring)"
+
+
+def _p(default, unit: str, meaning: str, source: str):
+    return field(default=default, metadata={"unit": unit, "meaning": meaning, "source": source})
+
+
+def _box_inertia(m: float, a: float, b: float) -> float:
+    """Inertia of a uniform box about the axis normal to its sides a and b."""
+    return m * (a * a + b * b) / 12.0
+
+
+@dataclass(frozen=True)
+class SuitcaseParams:
+    """Parameters of the spatial towed suitcase, notation of the seed paper (l, b, e, f).
+
+    Body frame at the handle point A: x from the axle midpoint O towards A (|OA| = l), y along
+    the axle (left positive), z normal to the handle-axle plane (suitcase_models.md §8.1).
+
+    ============ ======= ============================================================ =====================
+    field        unit    meaning                                                      default source
+    ============ ======= ============================================================ =====================
+    m            kg      mass                                                         cabin case, 10 kg
+    l            m       handle point A to the axle midpoint O (contact line)         handle pulled to 0.95
+    b            m       half distance between the wheel contacts                     wheels 0.34 m apart
+    e            m       centre of mass C ahead of the axle along x                   box centre, 0.55 / 2
+    f            m       C off the handle-axle plane along z                          half the 0.20 depth
+    H            m       height of A above the road                                   hand height 0.80
+    theta_x..z   kg m^2  principal inertias about C (body axes)                       uniform box
+    wheel_radius m       wheel radius (shapes the obstacle profile only)              60 mm wheels
+    g            m/s^2   gravitational acceleration                                   9.81
+    restitution  1       normal restitution e_n of a landing wheel                    0: inelastic (§8.4)
+    settle_speed m/s     rebound / lift speed below which a wheel stays down (Zeno)   5 mm/s (§8.6)
+    baumgarte_p  1/s^2   position gain of the constraint stabilisation                400 (§8.6)
+    baumgarte_d  1/s     velocity gain of the constraint stabilisation                40 (§8.6)
+    ============ ======= ============================================================ =====================
+    """
+
+    m: float = _p(10.0, "kg", "mass", CABIN)
+    l: float = _p(0.95, "m", "handle point A to the axle midpoint", "telescopic handle pulled out")
+    b: float = _p(0.17, "m", "half distance between the wheel contacts", "wheels 0.34 m apart")
+    e: float = _p(0.275, "m", "centre of mass ahead of the axle along the handle", "box centre, 0.55 m / 2")
+    f: float = _p(0.10, "m", "centre of mass off the handle-axle plane", "half the 0.20 m depth")
+    H: float = _p(0.80, "m", "height of the handle point above the road", "adult hand height when walking")
+    theta_x: float = _p(_box_inertia(10.0, 0.40, 0.20), "kg m^2", "inertia about C, body x", "uniform box")
+    theta_y: float = _p(_box_inertia(10.0, 0.55, 0.20), "kg m^2", "inertia about C, body y", "uniform box")
+    theta_z: float = _p(_box_inertia(10.0, 0.55, 0.40), "kg m^2", "inertia about C, body z", "uniform box")
+    wheel_radius: float = _p(0.03, "m", "wheel radius (obstacle profile)", "60 mm suitcase wheels")
+    g: float = _p(9.81, "m/s^2", "gravitational acceleration", "standard")
+    restitution: float = _p(0.0, "1", "normal restitution of a landing wheel", "suitcase_models.md §8.4")
+    settle_speed: float = _p(5e-3, "m/s", "speed below which a wheel settles (no Zeno chatter)",
+                             "suitcase_models.md §8.6")
+    baumgarte_p: float = _p(400.0, "1/s^2", "constraint stabilisation, position gain", "suitcase_models.md §8.6")
+    baumgarte_d: float = _p(40.0, "1/s", "constraint stabilisation, velocity gain", "suitcase_models.md §8.6")
+
+    def __post_init__(self) -> None:
+        for f_ in dataclasses.fields(self):
+            value = getattr(self, f_.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+                raise TypeError(f"SuitcaseParams.{f_.name} must be a real number, got {value!r}")
+            object.__setattr__(self, f_.name, float(value))
+        for name in ("m", "l", "b", "H", "theta_x", "theta_y", "theta_z", "wheel_radius", "g",
+                     "settle_speed", "baumgarte_p", "baumgarte_d"):
+            self._require(name, lambda x: math.isfinite(x) and x > 0, "a finite number > 0")
+        self._require("H", lambda x: x < self.l, f"below l = {self.l} m (the handle must reach the road)")
+        self._require("e", lambda x: math.isfinite(x) and -self.l < x < self.l, f"in (-l, l) = ({-self.l}, {self.l}) m")
+        self._require("f", math.isfinite, "finite")
+        self._require("restitution", lambda x: 0.0 <= x <= 1.0, "in [0, 1]")
+        tx, ty, tz = self.theta_x, self.theta_y, self.theta_z
+        if not (tx + ty >= tz and ty + tz >= tx and tz + tx >= ty):
+            raise ValueError("SuitcaseParams.theta_x, theta_y, theta_z must satisfy the triangle inequalities "
+                             f"of a rigid body's principal inertias, got {tx}, {ty}, {tz} kg m^2")
+
+    def _require(self, name: str, ok, allowed: str) -> None:
+        value = getattr(self, name)
+        if not ok(value):
+            unit = next(f_.metadata["unit"] for f_ in dataclasses.fields(self) if f_.name == name)
+            raise ValueError(f"SuitcaseParams.{name} must be {allowed} [{unit}], got {value!r}")
+
+    @property
+    def pitch0(self) -> float:
+        """Nominal pitch with both wheels down: sin(theta0) = -H / l (§8.1) [rad]."""
+        return -math.asin(self.H / self.l)
+
+    @property
+    def l_h(self) -> float:
+        """Horizontal distance from A to the axle in rectilinear motion, l cos(theta0) [m]."""
+        return math.sqrt(self.l**2 - self.H**2)
+
+    def replace(self, **changes) -> SuitcaseParams:
+        return dataclasses.replace(self, **changes)
+
+    def to_array(self) -> np.ndarray:
+        return np.array([getattr(self, n) for n in SUITCASE_PARAM_NAMES], dtype=np.float64)
+
+
+SUITCASE_PARAM_NAMES = tuple(f_.name for f_ in dataclasses.fields(SuitcaseParams))

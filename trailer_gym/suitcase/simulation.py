@@ -1,0 +1,179 @@
+"""Simulate the spatial suitcase (``spatial``): initial states, obstacles, recorded histories."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ..simulation import SpeedProfile
+from . import spatial as S
+from .params import SuitcaseParams
+
+WHEEL_NAMES = ("right", "left")
+SIDES = {"right": S.RIGHT, "left": S.LEFT}
+
+
+@dataclass(frozen=True)
+class SuitcaseObstacle:
+    """A cylinder of diameter ``diameter`` [m] on the belt under one wheel (the seed paper's Fig. 2).
+
+    ``distance`` [m]: belt travel until that wheel meets the cylinder's axis. The profile is the
+    one a wheel of the suitcase's ``wheel_radius`` traces (§8.5), so d0 must stay below 2 r_w.
+    """
+
+    diameter: float
+    side: str = "left"
+    distance: float = 0.3
+
+    def __post_init__(self) -> None:
+        if self.side not in SIDES:
+            raise ValueError(f"SuitcaseObstacle.side must be one of {sorted(SIDES)}, got {self.side!r}")
+        if not (math.isfinite(self.diameter) and self.diameter > 0):
+            raise ValueError(f"SuitcaseObstacle.diameter must be a finite number > 0 [m], got {self.diameter!r}")
+        if not (math.isfinite(self.distance) and self.distance >= 0):
+            raise ValueError(f"SuitcaseObstacle.distance must be a finite number >= 0 [m], got {self.distance!r}")
+
+    def to_array(self, params: SuitcaseParams) -> np.ndarray:
+        if not self.diameter < 2 * params.wheel_radius:
+            raise ValueError(f"SuitcaseObstacle.diameter must be below 2 * wheel_radius = {2 * params.wheel_radius} m, "
+                             f"got {self.diameter}")
+        return np.array([SIDES[self.side], -params.l_h + self.distance, self.diameter / 2, params.wheel_radius])
+
+
+NO_OBSTACLE = np.array([-1.0, 0.0, 0.01, 0.03])
+
+
+@dataclass(frozen=True)
+class SuitcaseEvent:
+    time: float
+    kind: str  # "impact", "lift-off", "kink" (the wheel passes an edge of the obstacle) or "overturn"
+    wheel: str | None
+
+
+@dataclass(frozen=True)
+class SuitcaseResult:
+    """Histories (first axis: record times): orientation angles [rad] of R = Rz(psi) Ry(theta) Rx(phi),
+    wheel heights above the road [m] and normal forces [N] (columns right, left), the lateral no-slip
+    force [N], the motion state (``spatial.MODE_NAMES``); the located events; the final status
+    ("ok", "overturned", "diverged" or "event_overflow") and its time; ``painleve`` counts switches
+    where no contact set was consistent (rigid no-slip contact; §8.4)."""
+
+    t: np.ndarray
+    psi: np.ndarray
+    theta: np.ndarray
+    phi: np.ndarray
+    wheel_heights: np.ndarray
+    normal_forces: np.ndarray
+    lateral_force: np.ndarray
+    mode: np.ndarray
+    state: np.ndarray
+    events: list[SuitcaseEvent]
+    status: str
+    status_time: float | None
+    painleve: int
+
+    @property
+    def overturned(self) -> bool:
+        return self.status == "overturned"
+
+
+def suitcase_initial_state(params: SuitcaseParams, speed: float, psi: float = 0.0, lift: float = 0.0,
+                           lifted_wheel: str = "left") -> np.ndarray:
+    """Rectilinear motion at ``speed`` with yaw ``psi``, optionally tilted about the axis from A to the
+    other wheel until ``lifted_wheel`` is ``lift`` metres above the road (the seed paper's "initial
+    tilting angle"), with the velocities that the remaining contacts allow."""
+    p = params.to_array()
+    y = np.zeros(S.N_STATE)
+    y[0:4] = S.quaternion(psi, params.pitch0, 0.0)
+    y[8] = speed
+    if lift > 0:
+        j = SIDES[lifted_wheel]
+        R0 = np.array(S.rotation(y[0:4])).reshape(3, 3)
+        pivot = R0 @ np.array(S._body_points(p)[1 - j])
+        axis = pivot / np.linalg.norm(pivot)
+        q0 = np.array(y[0:4])
+
+        def rotated(angle: float) -> np.ndarray:
+            half = 0.5 * angle
+            qa = np.array([math.cos(half), *(math.sin(half) * axis)])
+            w1, x1, y1, z1 = qa
+            w2, x2, y2, z2 = q0
+            return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                             w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
+
+        def height(angle: float) -> float:
+            yy = y.copy()
+            yy[0:4] = rotated(angle)
+            return S._geometry(yy, p, NO_OBSTACLE)[5][j] - lift
+
+        sign = 1.0 if height(1e-3) > height(0.0) else -1.0
+        angles = np.linspace(0.0, math.pi / 2, 91)
+        reach = [height(sign * a) for a in angles]
+        if max(reach) < 0:
+            raise ValueError(f"lift must be below {max(reach) + lift:.3f} m for this suitcase, got {lift}")
+        top = int(np.argmax(np.array(reach) >= 0))
+        angle = brentq(lambda a: height(sign * a), 0.0, angles[top])
+        y[0:4] = rotated(sign * angle)
+    mode = S.touching_wheels(y, p, NO_OBSTACLE)
+    return S.project_velocity(y, mode, p, NO_OBSTACLE)
+
+
+def simulate_suitcase(params: SuitcaseParams, t_end: float, speed: float | SpeedProfile = 1.0,
+                      obstacle: SuitcaseObstacle | None = None, x0: np.ndarray | None = None,
+                      dt: float = 1e-3, lateral_hand_acceleration: float = 0.0, record_every: int = 1,
+                      max_events: int = 10000) -> SuitcaseResult:
+    """Simulate the suitcase pulled at ``speed`` [m/s] (or a ``SpeedProfile``; the hand may also
+    accelerate sideways by ``lateral_hand_acceleration`` m/s^2), from ``x0`` (default: rectilinear
+    motion; see ``suitcase_initial_state``), for ``t_end`` seconds with RK4 steps of ``dt``."""
+    if not isinstance(params, SuitcaseParams):
+        raise TypeError(f"params must be a SuitcaseParams, got {type(params).__name__}")
+    for name, value in (("t_end", t_end), ("dt", dt)):
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+    profile = speed if isinstance(speed, SpeedProfile) else SpeedProfile(float(speed))
+    if not (math.isfinite(profile.v0) and profile.v0 >= 0):
+        raise ValueError(f"speed must be a finite number >= 0 m/s, got {profile.v0!r}")
+    p = params.to_array()
+    obst = NO_OBSTACLE if obstacle is None else obstacle.to_array(params)
+    y = suitcase_initial_state(params, profile.v0) if x0 is None else np.array(x0, dtype=np.float64)
+    if y.shape != (S.N_STATE,) or not np.all(np.isfinite(y)):
+        raise ValueError(f"x0 must be a finite array of shape ({S.N_STATE},)")
+    touching = S.touching_wheels(y, p, obst)
+    mode, _ = S._consistent_mode(y, touching, 0.0, 0.0, p, obst)
+    events = np.zeros((max_events, 3))
+    stats = np.zeros(1, dtype=np.int64)
+    n_steps = math.ceil(t_end / dt - 1e-9)
+    callable_accel = callable(profile.acceleration)
+    rows, times, modes, states = [], [], [], []
+    t, n_events, status = 0.0, 0, S.OK
+
+    def record(y, mode, a):
+        rows.append(S.observe(y, mode, a, lateral_hand_acceleration, p, obst))
+        times.append(t)
+        modes.append(mode)
+        states.append(y.copy())
+
+    a = float(profile.acceleration(0.0)) if callable_accel else float(profile.acceleration)
+    record(y, mode, a)
+    step = 0
+    chunk = 1 if callable_accel else record_every
+    while step < n_steps and status == S.OK:
+        m = min(chunk, n_steps - step)
+        a = float(profile.acceleration(step * dt)) if callable_accel else float(profile.acceleration)
+        y, mode, t, n_events, status = S.advance(y, mode, t, dt, m, a, lateral_hand_acceleration, p, obst,
+                                                 events, n_events, stats)
+        step += m
+        if status != S.DIVERGED and (step % record_every == 0 or step == n_steps or status != S.OK):
+            record(y, mode, a)
+    obs = np.array(rows)
+    ev = [SuitcaseEvent(float(tt), S.EVENT_NAMES[int(k)], None if w < 0 else WHEEL_NAMES[int(w)])
+          for tt, k, w in events[:n_events]]
+    return SuitcaseResult(
+        t=np.array(times), psi=obs[:, 0], theta=obs[:, 1], phi=obs[:, 2], wheel_heights=obs[:, 3:5],
+        normal_forces=obs[:, 5:7], lateral_force=obs[:, 7], mode=np.array(modes), state=np.array(states),
+        events=ev, status=S.STATUS_NAMES[status], status_time=None if status == S.OK else float(t),
+        painleve=int(stats[0]),
+    )
