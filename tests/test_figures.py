@@ -1,4 +1,4 @@
-"""The figure CLI (python -m trailer_gym.figures) draws five valid PNGs; --quick keeps it fast."""
+"""The figure CLI (python -m trailer_gym.figures) draws seven valid PNGs; --quick keeps it fast."""
 
 import math
 
@@ -9,10 +9,11 @@ pytest.importorskip("matplotlib")
 from trailer_gym import figures  # noqa: E402
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-NAMES = ("fig5a_stiffness.png", "fig5b_speed.png", "fig6_rocking.png", "fig7a_bifurcation.png", "fig7b_ef_chart.png")
+NAMES = ("fig2a_suitcase_rocking.png", "fig2b_suitcase_basin.png", "fig5a_stiffness.png", "fig5b_speed.png",
+         "fig6_rocking.png", "fig7a_bifurcation.png", "fig7b_ef_chart.png")
 
 
-def test_quick_cli_writes_five_valid_pngs(tmp_path):
+def test_quick_cli_writes_seven_valid_pngs(tmp_path):
     paths = figures.main(["--out", str(tmp_path), "--quick"])
     assert sorted(p.name for p in paths) == sorted(NAMES)
     for name in NAMES:
@@ -45,6 +46,22 @@ def test_scenarios_are_what_the_figures_claim():
     assert len(windows) == 1
     lo, hi = windows[0]
     assert figures.FIG7A["v_min"] < lo < hi < figures.FIG7A["v_max"]
+
+
+def test_suitcase_scenarios_are_what_the_figures_claim():
+    """Fig. 2a: the default suitcase rocks over the 45 mm cylinder and settles at the survive speed, overturns at the
+    overturn speed; the plotted road under the left wheel peaks at d0 (and stays flat under the right one)."""
+    p = figures.fig2_params()
+    assert figures.FIG2A["d0"] <= 1.5 * p.wheel_radius  # inside the range that suitcase.basin searches
+    ok = figures.fig2a_run(figures.FIG2A["survive_speed"])
+    assert ok.status == "ok" and ok.mode[-1] == 3  # both wheels down again
+    kinds = [e.kind for e in ok.events]
+    assert kinds.count("impact") >= 4 and {e.wheel for e in ok.events if e.kind == "impact"} == {"left", "right"}
+    road = figures._road_under_wheels(ok, p, figures.fig2a_obstacle())
+    assert road[:, 0].max() == 0.0
+    assert road[:, 1].max() == pytest.approx(figures.FIG2A["d0"], abs=1e-4)
+    bad = figures.fig2a_run(figures.FIG2A["overturn_speed"])
+    assert bad.status == "overturned" and bad.status_time < figures.FIG2A["t_end"]
 
 
 def test_missing_matplotlib_names_the_extra(tmp_path, monkeypatch):

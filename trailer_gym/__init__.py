@@ -1,9 +1,18 @@
-"""trailer_gym: towed two-wheeled vehicles (Horvath & Takacs 2020) as a simulator and RL benchmark."""
+"""trailer_gym: towed two-wheeled vehicles (Horvath & Takacs 2020) as a simulator and RL benchmark.
+
+Importing the package registers the Gymnasium ids ``trailer_gym/TrailerSpeed-v0``,
+``trailer_gym/TrailerHitchDamper-v0`` and ``trailer_gym/SuitcaseSpeed-v0``.
+"""
 
 from .dynamics.road import Obstacle
 from .params import PARAM_NAMES, TrailerParams
+from .registration import register_envs
 from .simulation import SimulationResult, SpeedProfile, initial_state, simulate, simulate_batch
+from .suitcase import SuitcaseObstacle, SuitcaseParams, simulate_suitcase
 
 __version__ = "0.1.0"
-__all__ = ["PARAM_NAMES", "Obstacle", "SimulationResult", "SpeedProfile", "TrailerParams", "initial_state",
-           "simulate", "simulate_batch", "__version__"]
+__all__ = ["PARAM_NAMES", "Obstacle", "SimulationResult", "SpeedProfile", "SuitcaseObstacle", "SuitcaseParams",
+           "TrailerParams", "initial_state", "register_envs", "simulate", "simulate_batch", "simulate_suitcase",
+           "__version__"]
+
+register_envs()

@@ -1,15 +1,17 @@
-"""Figures 5-7 of Horvath & Takacs (2020), drawn from trailer_gym's own model.
+"""Figures 2, 5-7 of Horvath & Takacs (2020), drawn from trailer_gym's own models.
 
-    python -m trailer_gym.figures --out docs/figures [--quick] [--only fig6 fig7a ...]
+    python -m trailer_gym.figures --out docs/figures [--quick] [--only fig2a fig6 fig7a ...]
 
-One function per figure; each computes its data with ``trailer_gym.analysis`` (linear stability)
-or ``trailer_gym.simulate_batch`` (nonlinear simulations) and returns the path of the PNG it wrote.
-``--quick`` coarsens every grid (used by the tests); the physics and the scenarios are the same.
+One function per figure; each computes its data with ``trailer_gym.analysis`` (linear stability),
+``trailer_gym.simulate_batch`` (nonlinear trailer simulations) or ``trailer_gym.suitcase`` (the
+rigid rocking suitcase of Fig. 2) and returns the path of the PNG it wrote. ``--quick`` coarsens
+every grid (used by the tests); the physics and the scenarios are the same.
 
-The scenarios of the simulated figures are module constants (``FIG6``, ``FIG7A``) so that the
-README and the tests can quote them. Why these values: see the docstrings of ``fig6_rocking`` and
-``fig7a_bifurcation``. matplotlib is an optional dependency (``pip install trailer_gym[plots]``);
-it is imported lazily and drawn on an Agg canvas, so no global backend is changed.
+The scenarios of the simulated figures are module constants (``FIG2A``, ``FIG2B``, ``FIG6``,
+``FIG7A``) so that the README and the tests can quote them. Why these values: see the docstrings
+of ``fig2a_suitcase_rocking``, ``fig6_rocking`` and ``fig7a_bifurcation``. matplotlib is an
+optional dependency (``pip install trailer_gym[plots]``); it is imported lazily and drawn on an Agg
+canvas, so no global backend is changed.
 """
 
 from __future__ import annotations
@@ -28,8 +30,20 @@ import numpy as np
 from . import analysis
 from .params import TrailerParams
 from .simulation import initial_state, simulate, simulate_batch
+from .suitcase import SuitcaseObstacle, SuitcaseParams, basin_boundary, simulate_suitcase
+from .suitcase import spatial as suitcase_kernel
+from .suitcase.basin import survives
 
 PAPER = "Horvath & Takacs 2020"
+
+# Fig. 2a: the default (cabin-case) suitcase over a cylinder under its left wheel, 0.3 m of belt
+# ahead. d0 = 45 mm is the largest obstacle the profile allows (1.5 wheel radii, suitcase.basin); it
+# is survived up to ~1.2 m/s: at 1.0 m/s the suitcase rocks (6 impacts) and settles, at 1.3 m/s it
+# overturns (d0_crit(1.3) ~ 36 mm, so both cases sit well clear of the basin boundary).
+FIG2A = dict(d0=0.045, side="left", distance=0.3, survive_speed=1.0, overturn_speed=1.3, t_end=1.5, dt=1e-3)
+
+# Fig. 2b: the basin of the rectilinear motion in (v, d0), the same obstacle placement as Fig. 2a.
+FIG2B = dict(v_min=0.25, v_max=3.0, t_end=5.0, d0_min=1e-3)
 
 # Fig. 6: rigid hitch (3 DoF), k = 75 kN/m as in the paper; small c (reference.md §4: the dynamic
 # instability of eqs. 17-18 is gone for c > ~450 N s/m). c = 0 itself leaves the pitch mode
@@ -54,11 +68,17 @@ class Grids:
     n_e: int = 50             # Fig. 7b grid
     n_f: int = 50
     chart_speeds: int = 79    # Fig. 7b speed scan, 1..40 m/s (0.5 m/s steps)
+    fig2a_record_every: int = 1   # Fig. 2a: plotted every n-th 1 ms step (events are located regardless)
+    fig2b_speeds: int = 23        # Fig. 2b: speeds of the bisected boundary, 0.25..3 m/s (0.125 m/s steps)
+    fig2b_tol: float = 2e-4       # Fig. 2b: bisection tolerance on d0 [m]
+    fig2b_grid_every: int = 2     # Fig. 2b: brute-force check at every n-th boundary speed
+    fig2b_grid_d: int = 10        # Fig. 2b: brute-force obstacle sizes (log-spaced)
 
 
 FULL = Grids()
 QUICK = Grids(n_k=60, n_v=60, fig7a_dv=4.0, fig7a_t_settle=30.0, fig7a_window=5.0, fig7a_fresh=(1.0, 26.0),
-              n_e=10, n_f=10, chart_speeds=14)
+              n_e=10, n_f=10, chart_speeds=14, fig2a_record_every=5, fig2b_speeds=4, fig2b_tol=2e-3,
+              fig2b_grid_every=1, fig2b_grid_d=4)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -109,6 +129,213 @@ _INERTIA = ("theta_x", "theta_y", "theta_z")
 def _full_params_text(p: TrailerParams, extra: Sequence[str] = ()) -> str:
     return (f"{_params_text(p, _GEOMETRY)} [m, kg]; {_params_text(p, ('k', 'c', 'k1', 'c1'))} [N/m, N s/m]; "
             f"{_params_text(p, _TYRE)}; {_params_text(p, _INERTIA)} kg m^2" + "".join(f"; {x}" for x in extra))
+
+
+# ---------------------------------------------------------------------------------------------
+# Fig. 2: the rigid rocking suitcase (seed paper §1, suitcase_models.md §8)
+
+_SUITCASE_GEOMETRY = ("m", "l", "b", "e", "f", "H", "wheel_radius")
+_SUITCASE_INERTIA = ("theta_x", "theta_y", "theta_z")
+_SUITCASE_CONTACT = ("restitution", "settle_speed")
+_WHEEL_COLORS = {"right": "tab:red", "left": "tab:green"}
+
+
+def _suitcase_params_text(p: SuitcaseParams, extra: Sequence[str] = ()) -> str:
+    return (f"{_params_text(p, _SUITCASE_GEOMETRY)} [kg, m]; {_params_text(p, _SUITCASE_INERTIA)} kg m^2; "
+            f"{_params_text(p, _SUITCASE_CONTACT)} [1, m/s]" + "".join(f"; {x}" for x in extra))
+
+
+def fig2_params() -> SuitcaseParams:
+    """The default SuitcaseParams: the documented cabin-size case (the seed paper's is unpublished)."""
+    return SuitcaseParams()
+
+
+def fig2a_obstacle() -> SuitcaseObstacle:
+    return SuitcaseObstacle(FIG2A["d0"], FIG2A["side"], FIG2A["distance"])
+
+
+def fig2a_run(speed: float, record_every: int = 1):
+    """The Fig. 2a crossing at ``speed``: a SuitcaseResult."""
+    return simulate_suitcase(fig2_params(), FIG2A["t_end"], speed=speed, obstacle=fig2a_obstacle(), dt=FIG2A["dt"],
+                             record_every=record_every)
+
+
+def _road_under_wheels(res, p: SuitcaseParams, obstacle: SuitcaseObstacle) -> np.ndarray:
+    """Height of the road surface (the obstacle's profile) under each wheel [m], columns (right, left)."""
+    obst = obstacle.to_array(p)
+    points = (np.array([-p.l, -p.b, 0.0]), np.array([-p.l, p.b, 0.0]))
+    out = np.zeros((len(res.t), 2))
+    for i, y in enumerate(res.state):
+        R = np.array(suitcase_kernel.rotation(y[0:4])).reshape(3, 3)
+        for k, pk in enumerate(points):
+            out[i, k] = suitcase_kernel.profile(float(y[7] + (R @ pk)[0]), k, obst)[0]
+    return out
+
+
+def _suitcase_column(axes, res, road: np.ndarray, static: float, t_end: float) -> None:
+    ax_h, ax_phi, ax_n = axes
+    t = res.t
+    ax_h.fill_between(t, 0.0, road[:, 1] * 1e3, color="0.8", lw=0, label="obstacle under the left wheel")
+    for k, name in enumerate(("right", "left")):
+        ax_h.plot(t, (res.wheel_heights[:, k] + road[:, k]) * 1e3, color=_WHEEL_COLORS[name], lw=1.1,
+                  label=f"{name} wheel")
+        ax_n.plot(t, res.normal_forces[:, k], color=_WHEEL_COLORS[name], lw=1.0,
+                  label=f"{name} wheel $N_{name[0].upper()}$")
+    ax_n.axhline(static, color="0.4", lw=0.8, ls=":", label=f"static {static:.1f} N")
+    ax_phi.plot(t, np.degrees(res.phi), color="tab:blue", lw=1.1)
+    ax_phi.axhline(0.0, color="k", lw=0.6)
+    for ev in res.events:
+        if ev.kind in ("impact", "lift-off"):
+            for ax in axes:
+                ax.axvline(ev.time, color=_WHEEL_COLORS[ev.wheel], lw=0.6, alpha=0.3, zorder=0)
+            ax_h.plot([ev.time], [1.0], transform=ax_h.get_xaxis_transform(), clip_on=False, ls="none", ms=6,
+                      marker="v" if ev.kind == "impact" else "^", color=_WHEEL_COLORS[ev.wheel], zorder=5)
+    if res.overturned:
+        for ax in axes:
+            ax.axvline(res.status_time, color="k", lw=1.0, ls="--")
+        ax_phi.annotate(f"overturn: CoM past the plane\nthrough A and the support wheel\nt = {res.status_time:.2f} s",
+                        (res.status_time, 0.5), xycoords=("data", "axes fraction"), xytext=(-4, 0),
+                        textcoords="offset points", ha="right", va="center", fontsize=7.5)
+    ax_h.set_ylabel("wheel height above\nthe flat road [mm]")
+    ax_phi.set_ylabel("roll $\\varphi$ [deg]\n(> 0: left wheel up)")
+    ax_n.set_ylabel("normal force [N]")
+    ax_n.set_xlabel("time t [s]")
+    ax_n.set_xlim(0.0, t_end)
+    for ax in axes:
+        ax.grid(alpha=0.3, lw=0.5)
+
+
+def fig2a_suitcase_rocking(out_dir: Path | str, quick: bool = False) -> Path:
+    """Time histories of the rigid suitcase crossing a cylinder under its left wheel (seed Fig. 2a).
+
+    Scenario (``FIG2A``): the default SuitcaseParams, d0 = 45 mm (the largest the obstacle profile
+    allows, 1.5 wheel radii) 0.3 m ahead of the left wheel. At 1.0 m/s the left wheel climbs the
+    cylinder and is thrown off it, the suitcase rocks onto the right wheel and back (6 impacts, max
+    roll ~21 deg) and is back on both wheels after ~0.9 s; the 45 mm obstacle is survived up to
+    ~1.2 m/s. At 1.3 m/s (basin boundary d0_crit ~ 36 mm there) the left wheel leaves the obstacle
+    airborne, the right wheel lands, and the suitcase tips over it.
+    """
+    g = QUICK if quick else FULL
+    p = fig2_params()
+    obstacle = fig2a_obstacle()
+    cases = [(v, fig2a_run(v, g.fig2a_record_every)) for v in (FIG2A["survive_speed"], FIG2A["overturn_speed"])]
+    static = float(cases[0][1].normal_forces[0, 0])
+
+    fig, axes = _figure(3, 2, figsize=(9.5, 7.6), sharex="col", height_ratios=(1.2, 1.0, 1.0))
+    for col, (v, res) in enumerate(cases):
+        road = _road_under_wheels(res, p, obstacle)
+        end = FIG2A["t_end"] if res.status == "ok" else min(FIG2A["t_end"], res.status_time + 0.1)
+        _suitcase_column(axes[:, col], res, road, static, end)
+        kinds = [e.kind for e in res.events]
+        settled = np.nonzero(res.mode != suitcase_kernel.BOTH)[0]
+        outcome = (f"settles on both wheels at {res.t[min(settled[-1] + 1, len(res.t) - 1)]:.2f} s"
+                   if res.status == "ok" and settled.size else res.status)
+        n_imp, n_lift = kinds.count("impact"), kinds.count("lift-off")
+        axes[0, col].set_title(f"v = {v:g} m/s, d0 = {FIG2A['d0'] * 1e3:g} mm: {n_imp} impact{'s' * (n_imp != 1)}, "
+                               f"{n_lift} lift-off{'s' * (n_lift != 1)}, {outcome}\nmax |roll| "
+                               f"{np.degrees(np.abs(res.phi).max()):.1f} deg", fontsize=8.5)
+    from matplotlib.lines import Line2D
+
+    handles, _ = axes[0, 0].get_legend_handles_labels()
+    handles += [Line2D([], [], ls="none", marker="v", color="0.3", label="impact (colour: wheel)"),
+                Line2D([], [], ls="none", marker="^", color="0.3", label="lift-off")]
+    axes[0, 0].legend(handles=handles, fontsize=7, loc="upper right")
+    axes[2, 0].legend(fontsize=7, loc="upper right")
+    fig.suptitle(f"Rigid two-wheeled suitcase over a cylinder under the left wheel (cf. {PAPER}, Fig. 2a)",
+                 fontsize=10)
+    _caption(fig, f"trailer_gym.suitcase.simulate_suitcase: non-smooth, non-holonomic rigid model (point contacts, "
+                  f"no lateral slip, inelastic impacts e_n = {p.restitution:g}), RK4 dt = {FIG2A['dt'] * 1e3:g} ms "
+                  f"with events located inside the step. Cylinder axis {FIG2A['distance']:g} m of belt ahead of the left "
+                  f"wheel; grey: the profile a {p.wheel_radius * 2e3:g} mm wheel traces over it. Markers and faint "
+                  f"lines: located impacts and lift-offs. The paper's Fig. 2a shows measured marker trajectories of a real "
+                  f"suitcase on a conveyor belt; this is the model's picture for the default SuitcaseParams, a "
+                  f"documented plausible cabin case, not the paper's (unpublished) one.\n" + _suitcase_params_text(p),
+             width=150)
+    return _save(fig, out_dir, "fig2a_suitcase_rocking.png")
+
+
+def _knee_speed(p: SuitcaseParams, d0: float, v_lo: float, v_hi: float, tol: float, **kw) -> float:
+    """The speed in [v_lo, v_hi] where the obstacle d0 stops being survived (bisection; v_lo survives)."""
+    while v_hi - v_lo > tol:
+        mid = 0.5 * (v_lo + v_hi)
+        v_lo, v_hi = (mid, v_hi) if survives(p, mid, d0, **kw) else (v_lo, mid)
+    return v_lo
+
+
+def fig2b_suitcase_basin(out_dir: Path | str, quick: bool = False) -> Path:
+    """Basin of attraction of the rectilinear motion in the (v, d0) plane (seed Fig. 2b).
+
+    The boundary is ``suitcase.basin_boundary`` (bisection on d0 at each speed), validated by a
+    brute-force grid of runs at every ``fig2b_grid_every``-th boundary speed.
+    """
+    g = QUICK if quick else FULL
+    p = fig2_params()
+    cap = 1.5 * p.wheel_radius
+    kw = dict(t_end=FIG2B["t_end"], side=FIG2A["side"], distance=FIG2A["distance"])
+    speeds = np.linspace(FIG2B["v_min"], FIG2B["v_max"], g.fig2b_speeds)
+    crit = basin_boundary(p, speeds, tol=g.fig2b_tol, **kw)
+    grid_v = speeds[::g.fig2b_grid_every]
+    grid_crit = crit[::g.fig2b_grid_every]
+    grid_d = np.geomspace(FIG2B["d0_min"], cap, g.fig2b_grid_d)
+    alive = np.array([[survives(p, float(v), float(d), **kw) for d in grid_d] for v in grid_v])
+    # a grid point contradicts the boundary if it survived above d0_crit + tol or overturned at or below d0_crit
+    d, dc = grid_d[None, :], grid_crit[:, None]
+    wrong = (alive & (d > dc + g.fig2b_tol)) | (~alive & (d <= dc))
+    # where the largest obstacle stops being survived: the knee of the boundary
+    full = np.nonzero(crit >= cap)[0]
+    curve_v, curve_d = list(speeds), list(crit)
+    knee = None
+    if full.size and full[-1] + 1 < len(speeds):
+        i = int(full[-1])
+        knee = _knee_speed(p, cap, float(speeds[i]), float(speeds[i + 1]), (speeds[1] - speeds[0]) / 64, **kw)
+        curve_v.insert(i + 1, knee)
+        curve_d.insert(i + 1, cap)
+    curve_v, curve_d = np.array(curve_v), np.array(curve_d)
+    tail = (speeds >= 1.5) & (crit > 0)
+    slope = np.polyfit(np.log(speeds[tail]), np.log(crit[tail]), 1)[0] if tail.sum() >= 3 else None
+
+    fig, axes = _figure(figsize=(9.5, 5.4))
+    ax = axes[0, 0]
+    y_lo, y_hi = 0.5, cap * 1e3 * 1.35
+    shown = np.clip(curve_d * 1e3, y_lo, None)
+    ax.fill_between(curve_v, y_lo, shown, color="#4caf50", alpha=0.18, lw=0,
+                    label="survives (rectilinear motion regained)")
+    ax.fill_between(curve_v, shown, cap * 1e3, color="#e53935", alpha=0.14, lw=0, label="overturns")
+    ax.axhspan(cap * 1e3, y_hi, facecolor="none", edgecolor="0.6", hatch="///", lw=0)
+    ax.axhline(cap * 1e3, color="0.4", lw=0.8)
+    ax.text(FIG2B["v_max"], math.sqrt(cap * 1e3 * y_hi), f"d0 cap 1.5 r_w = {cap * 1e3:g} mm (not simulated above) ",
+            ha="right", va="center", fontsize=7.5, color="0.25", bbox=dict(facecolor="w", edgecolor="none", pad=1.0))
+    ax.plot(curve_v, shown, color="k", lw=1.5, label=f"boundary d0_crit(v): bisection, tol {g.fig2b_tol * 1e3:g} mm")
+    ax.plot(speeds, np.clip(crit * 1e3, y_lo, None), ls="none", marker="o", ms=3.5, color="k")
+    ax.scatter(np.repeat(grid_v, len(grid_d))[alive.ravel()], np.tile(grid_d, len(grid_v))[alive.ravel()] * 1e3,
+               s=16, color="#2e7d32", zorder=4, label="brute force: survived")
+    ax.scatter(np.repeat(grid_v, len(grid_d))[~alive.ravel()], np.tile(grid_d, len(grid_v))[~alive.ravel()] * 1e3,
+               s=16, color="#c62828", marker="x", zorder=4, label="brute force: overturned")
+    for v, marker, name in ((FIG2A["survive_speed"], "*", "Fig. 2a: survives"),
+                            (FIG2A["overturn_speed"], "X", "Fig. 2a: overturns")):
+        ax.plot([v], [FIG2A["d0"] * 1e3], marker=marker, ms=11, color="w", mec="k", ls="none", zorder=5, label=name)
+    ax.set_yscale("log")
+    ax.set_ylim(y_lo, y_hi)
+    ticks = [t for t in (0.5, 1, 2, 5, 10, 20) if t < cap * 1e3] + [cap * 1e3]
+    ax.set_yticks(ticks, [f"{t:g}" for t in ticks])
+    ax.minorticks_off()
+    ax.set_xlim(FIG2B["v_min"] - 0.05, FIG2B["v_max"] + 0.05)
+    ax.set_xlabel("towing (belt) speed v [m/s]")
+    ax.set_ylabel("obstacle diameter d0 [mm]")
+    ax.grid(alpha=0.3, lw=0.5, which="both")
+    ax.legend(fontsize=7.5, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    ax.set_title(f"Rigid suitcase: basin of attraction of the rectilinear motion (cf. {PAPER}, Fig. 2b)", fontsize=9.5)
+    knee_text = f"; the {cap * 1e3:g} mm cap is survived up to v = {knee:.3f} m/s" if knee is not None else ""
+    slope_text = f"; for v >= 1.5 m/s d0_crit ~ v^{slope:.1f}" if slope is not None else ""
+    _caption(fig, f"Obstacle under the left wheel, {FIG2A['distance']:g} m ahead; a run survives if it does not "
+                  f"overturn within {FIG2B['t_end']:g} s. {len(speeds)} bisected speeds{knee_text}{slope_text}. Brute force: "
+                  f"{alive.size} runs on {len(grid_v)} speeds x {len(grid_d)} log-spaced d0, {int(wrong.sum())} "
+                  f"disagree with the boundary. d0 is capped at 1.5 wheel radii: the profile's entry slope "
+                  f"2 sqrt(r_w r0)/(r_w - r0) grows without bound towards 2 r_w (6.9 at the cap). The paper's Fig. 2b "
+                  f"is measured on a real suitcase (parameters unpublished); the default SuitcaseParams is a "
+                  f"documented plausible cabin case, so only the trend (the basin shrinks with v) compares, not the numbers.\n"
+                  + _suitcase_params_text(p), width=150)
+    return _save(fig, out_dir, "fig2b_suitcase_basin.png")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -482,6 +709,8 @@ def fig7b_ef_chart(out_dir: Path | str, quick: bool = False) -> Path:
 # ---------------------------------------------------------------------------------------------
 
 FIGURES = {
+    "fig2a": fig2a_suitcase_rocking,
+    "fig2b": fig2b_suitcase_basin,
     "fig5a": fig5a_stiffness,
     "fig5b": fig5b_speed,
     "fig6": fig6_rocking,
@@ -492,7 +721,7 @@ FIGURES = {
 
 def main(argv: Sequence[str] | None = None) -> list[Path]:
     parser = argparse.ArgumentParser(prog="python -m trailer_gym.figures",
-                                     description=f"Draw the figures 5-7 of {PAPER} as PNGs.")
+                                     description=f"Draw the figures 2 and 5-7 of {PAPER} as PNGs.")
     parser.add_argument("--out", default="docs/figures", help="output folder (created if missing)")
     parser.add_argument("--quick", action="store_true", help="coarse grids, short settling (tests, < 30 s)")
     parser.add_argument("--only", nargs="+", choices=sorted(FIGURES), help="draw only these figures")

@@ -1,0 +1,170 @@
+"""Thin Gymnasium shells over a batched task: one code path for the single and the vector env.
+
+A *task* holds n members as arrays and implements::
+
+    reset_member(i, rng, options)            draw member i's episode from rng
+    step(actions (n, k), active (n,) bool)   -> reward (n,), terminated (n,)
+    step_infos()                              -> the last step's infos {key: (n,) array}
+    step_info(i)                              -> member i's last-step info, Python scalars
+    observe()                                 -> (n, obs_dim) float32
+    member_info(i)                            -> dict of Python scalars (reset info, same keys)
+
+``TaskEnv`` runs a task with n = 1, ``TaskVectorEnv`` with n = num_envs (its own time limit and
+autoreset, NEXT_STEP or SAME_STEP); both call the same numba kernels, so the vector env equals N
+single envs step for step.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode
+
+
+def check_action(action: Any, space: gym.spaces.Box, batch: int | None = None) -> np.ndarray:
+    """Validate an action (or a batch) and return it as float64 clipped to the Box bounds."""
+    arr = np.asarray(action, dtype=np.float64)
+    shape = space.shape if batch is None else (batch, *space.shape)
+    if arr.shape != shape and not (batch is None and arr.size == 1 and space.shape == (1,)):
+        raise ValueError(f"action must have shape {shape}, got {arr.shape}")
+    arr = arr.reshape(shape)
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"action must be finite, got {action!r}")
+    return np.clip(arr, space.low, space.high)
+
+
+def reject_unknown(kwargs: dict[str, Any], allowed: set[str], env_id: str) -> None:
+    unknown = sorted(set(kwargs) - allowed)
+    if unknown:
+        raise TypeError(f"{env_id}: unknown argument(s) {unknown}; allowed: {sorted(allowed)}")
+
+
+class TaskEnv(gym.Env):
+    """Single environment: a task with one member. Subclasses set ``task`` in __init__."""
+
+    task: Any
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self.task.reset_member(0, self.np_random, options)
+        return self.task.observe()[0].copy(), self.task.member_info(0)
+
+    def step(self, action):
+        act = check_action(action, self.action_space)[None]
+        reward, terminated = self.task.step(act, _ONE)
+        info = self.task.step_info(0)
+        if self.render_mode == "human":
+            self.render()
+        return self.task.observe()[0].copy(), float(reward[0]), bool(terminated[0]), False, info
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
+            return None
+        return self.renderer.render(self.task, 0, self.render_mode)
+
+    @property
+    def renderer(self):
+        if getattr(self, "_renderer", None) is None:
+            from .rendering import Renderer
+
+            self._renderer = Renderer(self.metadata["render_fps"])
+        return self._renderer
+
+    def close(self):
+        if getattr(self, "_renderer", None) is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+class TaskVectorEnv(gym.vector.VectorEnv):
+    """Native vector environment: a task with num_envs members, time limit and autoreset built in."""
+
+    task: Any
+
+    def _setup(self, num_envs: int, max_episode_steps: int, autoreset_mode: AutoresetMode | str) -> None:
+        mode = AutoresetMode(autoreset_mode) if not isinstance(autoreset_mode, AutoresetMode) else autoreset_mode
+        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
+            raise ValueError(f"autoreset_mode must be NEXT_STEP or SAME_STEP, got {mode}")
+        self.metadata = {**self.metadata, "autoreset_mode": mode}
+        self.autoreset_mode = mode
+        self.num_envs = num_envs
+        self.single_observation_space = self.task.observation_space
+        self.single_action_space = self.task.action_space
+        self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, num_envs)
+        self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
+        self.max_episode_steps = int(max_episode_steps)
+        self._elapsed = np.zeros(num_envs, dtype=np.int64)
+        self._needs_reset = np.zeros(num_envs, dtype=bool)
+        self._rngs: list[np.random.Generator | None] = [None] * num_envs
+
+    def _reset_member(self, i: int, seed: int | None, options: dict | None) -> None:
+        if seed is not None or self._rngs[i] is None:
+            self._rngs[i], _ = seeding.np_random(seed)
+        self.task.reset_member(i, self._rngs[i], options)
+        self._elapsed[i] = 0
+
+    def reset(self, *, seed: int | list[int | None] | None = None, options: dict | None = None):
+        if seed is None or isinstance(seed, int):
+            seeds = [None if seed is None else seed + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"need {self.num_envs} seeds, got {len(seeds)}")
+        for i, s in enumerate(seeds):
+            self._reset_member(i, s, options)
+        self._needs_reset[:] = False
+        infos: dict[str, Any] = {}
+        for i in range(self.num_envs):
+            infos = self._add_info(infos, self.task.member_info(i), i)
+        return self.task.observe().copy(), infos
+
+    def step(self, actions):
+        acts = check_action(actions, self.single_action_space, self.num_envs)
+        resetting = self._needs_reset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else np.zeros(self.num_envs, bool)
+        active = ~resetting
+        reward, terminated = self.task.step(acts, active)
+        step_infos = self.task.step_infos()
+        self._elapsed[active] += 1
+        truncated = active & (self._elapsed >= self.max_episode_steps)
+        terminated = terminated & active
+        reward = np.where(active, reward, 0.0)
+        infos = {key: value for key, value in step_infos.items()}
+        for key in step_infos:
+            infos["_" + key] = np.ones(self.num_envs, dtype=bool)
+        done = terminated | truncated
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
+            for i in np.flatnonzero(resetting):
+                self._reset_member(i, None, None)
+                self._overwrite_info(infos, self.task.member_info(i), i)
+            obs = self.task.observe().copy()
+            self._needs_reset = done
+        else:
+            obs = self.task.observe().copy()
+            if done.any():
+                final_obs = np.full(self.num_envs, None, dtype=object)
+                final_info: dict[str, Any] = {}
+                for i in np.flatnonzero(done):
+                    final_obs[i] = obs[i].copy()
+                    final_info = self._add_info(final_info, {k: _item(v[i]) for k, v in step_infos.items()}, i)
+                    self._reset_member(i, None, None)
+                    self._overwrite_info(infos, self.task.member_info(i), i)
+                infos["final_obs"], infos["_final_obs"] = final_obs, done.copy()
+                infos["final_info"], infos["_final_info"] = final_info, done.copy()
+                obs = self.task.observe().copy()
+        return obs, reward, terminated, truncated, infos
+
+    @staticmethod
+    def _overwrite_info(infos: dict, member_info: dict, i: int) -> None:
+        for key, value in member_info.items():
+            infos[key][i] = value
+
+
+_ONE = np.ones(1, dtype=bool)
+
+
+def _item(value):
+    return value.item() if isinstance(value, np.generic) else value

@@ -1,0 +1,303 @@
+"""Suitcase environment: the puller controls the walking acceleration of the rocking suitcase."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import gymnasium as gym
+import numba
+import numpy as np
+from gymnasium.vector import AutoresetMode
+
+from ..suitcase import spatial as S
+from ..suitcase.params import SuitcaseParams
+from ..suitcase.simulation import NO_OBSTACLE, SuitcaseObstacle, suitcase_initial_state
+from .base import TaskEnv, TaskVectorEnv, reject_unknown
+from .trailer_task import OBS_BOUND, Range
+
+REWARD_TERMS = ("progress", "roll", "yaw_rate", "effort", "termination")
+EPISODE_STEPS = 400  # 20 s at 20 Hz
+MAX_EVENTS = 256  # per member and control step
+
+
+def _rng_field(low, high):
+    return field(default_factory=lambda: Range(low, high))
+
+
+@dataclass(frozen=True)
+class SuitcaseTaskConfig:
+    """Scenario, control and reward of the suitcase task (SI units; see SuitcaseSpeedEnv)."""
+
+    obs_mode: str = "full"
+    vehicle: SuitcaseParams = field(default_factory=SuitcaseParams)
+    desired_speed: Range = _rng_field(1.0, 2.0)  # [m/s] brisk walking
+    obstacle_diameter: Range = _rng_field(0.005, 0.04)  # [m] (< 1.5 wheel radii)
+    obstacle_distance: Range = _rng_field(0.3, 2.0)  # [m]
+    control_dt: float = 0.05  # [s]
+    substeps: int = 10  # 5 ms RK4 steps; events are located inside them
+    max_accel: float = 1.0  # [m/s^2] at action +1
+    max_brake: float = 1.5  # [m/s^2] at action -1
+    min_speed: float = 0.2  # [m/s]
+    speed_margin: float = 0.5  # [m/s] above the desired speed
+    w_progress: float = 1.0
+    w_roll: float = 0.5
+    w_yaw_rate: float = 0.2
+    w_effort: float = 0.05
+    termination_penalty: float = 100.0
+    roll_ref: float = math.radians(10.0)
+    yaw_rate_ref: float = 1.0  # [rad/s]
+
+    def __post_init__(self):
+        if self.obs_mode not in ("full", "sensors"):
+            raise ValueError(f"obs_mode must be 'full' or 'sensors', got {self.obs_mode!r}")
+        if not isinstance(self.vehicle, SuitcaseParams):
+            raise TypeError(f"vehicle must be a SuitcaseParams, got {type(self.vehicle).__name__}")
+        for name in ("control_dt", "max_accel", "max_brake", "min_speed", "roll_ref", "yaw_rate_ref"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        for name in ("speed_margin", "termination_penalty", "w_progress", "w_roll", "w_yaw_rate", "w_effort"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        if not (isinstance(self.substeps, int) and self.substeps >= 1):
+            raise ValueError(f"substeps must be an int >= 1, got {self.substeps!r}")
+        if self.desired_speed.low < self.min_speed:
+            raise ValueError(f"desired_speed must stay >= min_speed = {self.min_speed} m/s, got {self.desired_speed}")
+        if not (self.obstacle_diameter.low > 0 and self.obstacle_diameter.high <= 1.5 * self.vehicle.wheel_radius):
+            raise ValueError("obstacle_diameter must lie in (0, 1.5 wheel_radius], got "
+                             f"{self.obstacle_diameter}")
+
+    @classmethod
+    def field_names(cls) -> set[str]:
+        return {f.name for f in dataclasses.fields(cls)}
+
+
+@numba.njit(cache=True)
+def _advance_batch(Y, modes, times, dt, n_steps, accel, P, O, events, n_events, status, active):
+    for j in range(Y.shape[0]):
+        n_events[j] = 0
+        if not active[j]:
+            continue
+        y, mode, t, ne, st = S.advance(Y[j].copy(), modes[j], times[j], dt, n_steps, accel[j], 0.0, P, O[j],
+                                       events[j], 0, np.zeros(1, dtype=np.int64))
+        Y[j], modes[j], times[j], n_events[j], status[j] = y, mode, t, ne, st
+
+
+@numba.njit(cache=True)
+def _observables(Y, modes, accel, P, O, out):
+    """psi, theta, phi, body angular velocity (3), normal forces (2) per member."""
+    for j in range(Y.shape[0]):
+        psi, theta, phi, _, _, nR, nL, _ = S.observe(Y[j], modes[j], accel[j], 0.0, P, O[j])
+        R = S.rotation((Y[j, 0], Y[j, 1], Y[j, 2], Y[j, 3]))
+        wb = S._matTvec(R, (Y[j, 4], Y[j, 5], Y[j, 6]))
+        out[j, 0], out[j, 1], out[j, 2] = psi, theta, phi
+        out[j, 3], out[j, 4], out[j, 5] = wb
+        out[j, 6], out[j, 7] = nR, nL
+
+
+class SuitcaseTask:
+    OBS_FULL = ("psi", "theta", "phi", "omega_x", "omega_y", "omega_z", "v", "v_des", "right_down", "left_down")
+    OBS_SENSORS = ("omega_x", "omega_z", "phi", "psi", "v", "v_des")
+    SCALES = {"psi": 0.2, "theta": 0.2, "phi": 0.2, "omega_x": 2.0, "omega_y": 2.0, "omega_z": 2.0, "v": 1.0,
+              "v_des": 1.0, "right_down": 1.0, "left_down": 1.0}
+
+    def __init__(self, config: SuitcaseTaskConfig, n: int):
+        self.config, self.n = config, n
+        self.params = config.vehicle.to_array()
+        self.Y = np.tile(suitcase_initial_state(config.vehicle, config.desired_speed.low), (n, 1))
+        self.modes = np.full(n, S.BOTH, dtype=np.int64)
+        self.times = np.zeros(n)
+        self.O = np.tile(NO_OBSTACLE, (n, 1))
+        self.v_des = np.full(n, config.desired_speed.low)
+        self.accel = np.zeros(n)
+        self.status = np.zeros(n, dtype=np.int64)
+        self._events = np.zeros((n, MAX_EVENTS, 3))
+        self._n_events = np.zeros(n, dtype=np.int64)
+        self._obs = np.zeros((n, 8))
+        self.episode = [dict() for _ in range(n)]
+        names = self.OBS_FULL if config.obs_mode == "full" else self.OBS_SENSORS
+        self.obs_names = names
+        self.observation_space = gym.spaces.Box(-OBS_BOUND, OBS_BOUND, shape=(len(names),), dtype=np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+        self._refresh()
+
+    def _refresh(self) -> None:
+        _observables(self.Y, self.modes, self.accel, self.params, self.O, self._obs)
+
+    def observe(self) -> np.ndarray:
+        o = self._obs
+        cols = {"psi": o[:, 0], "theta": o[:, 1] - self.config.vehicle.pitch0, "phi": o[:, 2], "omega_x": o[:, 3],
+                "omega_y": o[:, 4], "omega_z": o[:, 5], "v": self.Y[:, 8], "v_des": self.v_des,
+                "right_down": (self.modes & 1).astype(float), "left_down": ((self.modes >> 1) & 1).astype(float)}
+        obs = np.stack([cols[k] / self.SCALES[k] for k in self.obs_names], axis=1).astype(np.float32)
+        return np.clip(np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0), -OBS_BOUND, OBS_BOUND)
+
+    def reset_member(self, i: int, rng: np.random.Generator, options: dict | None) -> None:
+        cfg = self.config
+        opts = dict(options or {})
+        unknown = set(opts) - {"v0", "v_des", "d0", "side", "distance", "lift"}
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; allowed: v0, v_des, d0, side, distance, lift")
+        v_des = cfg.desired_speed.sample(rng)
+        d0 = cfg.obstacle_diameter.sample(rng)
+        side = "left" if rng.random() < 0.5 else "right"
+        distance = cfg.obstacle_distance.sample(rng)
+        v_des = float(opts.get("v_des", v_des))
+        v0 = float(opts.get("v0", v_des))
+        d0, side, distance = float(opts.get("d0", d0)), opts.get("side", side), float(opts.get("distance", distance))
+        self.Y[i] = suitcase_initial_state(cfg.vehicle, v0, lift=float(opts.get("lift", 0.0)))
+        self.O[i] = SuitcaseObstacle(d0, side, distance).to_array(cfg.vehicle) if d0 > 0 else NO_OBSTACLE
+        touching = S.touching_wheels(self.Y[i], self.params, self.O[i])
+        self.modes[i] = S._consistent_mode(self.Y[i], touching, 0.0, 0.0, self.params, self.O[i])[0]
+        self.times[i] = 0.0
+        self.v_des[i] = v_des
+        self.accel[i] = 0.0
+        self.status[i] = S.OK
+        self.episode[i] = {"v0": v0, "v_des": v_des, "d0": d0, "side": side, "distance": distance}
+        self._refresh()
+
+    def member_info(self, i: int) -> dict:
+        info = {f"reward_{t}": 0.0 for t in REWARD_TERMS}
+        info.update(termination_cause="", speed=float(self.Y[i, 8]), v_des=float(self.v_des[i]),
+                    obstacle_d0=float(self.episode[i].get("d0", 0.0)), impacts=0, acceleration=0.0)
+        return info
+
+    def step(self, actions: np.ndarray, active: np.ndarray):
+        cfg = self.config
+        act = actions[:, 0]
+        a = np.where(act >= 0, act * cfg.max_accel, act * cfg.max_brake)
+        v = self.Y[:, 8]
+        v_next = np.clip(v + a * cfg.control_dt, cfg.min_speed, self.v_des + cfg.speed_margin)
+        self.accel = np.where(active, (v_next - v) / cfg.control_dt, 0.0)
+        status = self.status.copy()
+        status[active] = S.OK
+        _advance_batch(self.Y, self.modes, self.times, cfg.control_dt / cfg.substeps, cfg.substeps, self.accel,
+                       self.params, self.O, self._events, self._n_events, status, active)
+        failed = active & (status != S.OK)
+        self.status = np.where(active, status, self.status)
+        bad = failed & ~np.all(np.isfinite(self.Y), axis=1)
+        if bad.any():  # keep the observation finite; the episode ends here
+            self.Y[bad] = np.nan_to_num(self.Y[bad], nan=0.0, posinf=0.0, neginf=0.0)
+            self.Y[bad, 0] = 1.0
+        self._refresh()
+        o = self._obs
+        impacts = np.array([int(np.sum(self._events[j, :self._n_events[j], 1] == S.IMPACT)) for j in range(self.n)])
+        terms = {
+            "progress": cfg.w_progress * self.Y[:, 8] / self.v_des,
+            "roll": np.where(failed, 0.0, -cfg.w_roll * (o[:, 2] / cfg.roll_ref) ** 2),
+            "yaw_rate": np.where(failed, 0.0, -cfg.w_yaw_rate * (o[:, 5] / cfg.yaw_rate_ref) ** 2),
+            "effort": -cfg.w_effort * (self.accel / cfg.max_brake) ** 2,
+            "termination": np.where(failed, -cfg.termination_penalty, 0.0),
+        }
+        reward = np.zeros(self.n)
+        for key in REWARD_TERMS:
+            terms[key] = np.where(active, np.nan_to_num(terms[key], nan=0.0, neginf=0.0), 0.0)
+            reward = reward + terms[key]
+        causes = np.array(["" if not f else ("tipped_over" if s == S.OVERTURNED else S.STATUS_NAMES[s])
+                           for f, s in zip(failed, self.status)], dtype=object)
+        infos = {f"reward_{k}": terms[k] for k in REWARD_TERMS}
+        infos.update(termination_cause=causes, speed=self.Y[:, 8].copy(), v_des=self.v_des.copy(),
+                     obstacle_d0=np.array([ep.get("d0", 0.0) for ep in self.episode]), impacts=impacts,
+                     acceleration=self.accel.copy())
+        self._infos = infos
+        return reward, failed.copy()
+
+    def step_infos(self) -> dict[str, np.ndarray]:
+        return self._infos
+
+    def step_info(self, i: int) -> dict:
+        return {key: value[i].item() if isinstance(value[i], np.generic) else value[i]
+                for key, value in self._infos.items()}
+
+
+def _config(kwargs: dict[str, Any]) -> SuitcaseTaskConfig:
+    reject_unknown(kwargs, SuitcaseTaskConfig.field_names(), "SuitcaseSpeed-v0")
+    for key, value in list(kwargs.items()):
+        if isinstance(getattr(SuitcaseTaskConfig(), key), Range) and not isinstance(value, Range):
+            low, high = (value, value) if isinstance(value, (int, float)) else value
+            kwargs[key] = Range(float(low), float(high))
+    return SuitcaseTaskConfig(**kwargs)
+
+
+class SuitcaseSpeedEnv(TaskEnv):
+    """
+    ## Description
+
+    A walker pulls a two-wheeled cabin suitcase by its handle (the rigid, non-smooth, non-holonomic
+    model of `trailer_gym.suitcase.spatial`: four motion states, wheel impacts and lift-offs located
+    inside the step). A small cylindrical obstacle under one wheel sets it rocking from wheel to
+    wheel; the faster the walk, the smaller the obstacle that tips it over (the seed paper's Fig.
+    2b). The agent controls the walking acceleration: keep walking near a desired pace, don't let the
+    suitcase tip over.
+
+    ## Action space
+
+    `Box(-1, 1, (1,), float32)`: a = action * 1.0 m/s^2 (>= 0) or action * 1.5 m/s^2 (slowing); the
+    speed stays in [0.2 m/s, v_des + 0.5 m/s].
+
+    ## Observation space
+
+    `Box(-inf, inf, (k,), float32)`, physical value / scale. `obs_mode="full"` (k = 10): handle yaw
+    psi (rad, 0.2), pitch from the nominal theta - theta0 (rad, 0.2), roll phi (rad, 0.2), body
+    angular velocity x, y, z (rad/s, 2), walking speed v and desired speed (m/s, 1), right / left wheel
+    on the ground (0 or 1). `obs_mode="sensors"` (k = 6): the gyro's roll and yaw rates (body x, z;
+    rad/s, 2), roll and handle yaw angles (rad, 0.2), speed and desired speed (m/s, 1).
+
+    ## Rewards
+
+    Sum of the `info["reward_<term>"]` terms: progress `v / v_des`; roll `-0.5 (phi / 10 deg)^2`;
+    yaw_rate `-0.2 (omega_z / 1 rad/s)^2`; effort `-0.05 (a / 1.5 m/s^2)^2`; termination `-100` when
+    the suitcase tips over.
+
+    ## Starting state
+
+    Rectilinear motion at v0 = v_des ~ U(1.0, 2.0) m/s; a cylinder of d0 ~ U(0.5, 4) cm under the
+    left or right wheel after U(0.3, 2.0) m. `reset(options=...)` fixes `v0, v_des, d0, side,
+    distance` or tilts the start by `lift` metres of the left wheel.
+
+    ## Episode end
+
+    Termination: the centre of mass passes the vertical plane through the hand and the support wheel
+    ("tipped_over") or the simulation diverged (`info["termination_cause"]`). Truncation: 400 steps
+    (20 s at 20 Hz).
+
+    ## Arguments
+
+    Every field of `SuitcaseTaskConfig`: `obs_mode`, `vehicle` (SuitcaseParams), `desired_speed`,
+    `obstacle_diameter`, `obstacle_distance` ((low, high)), `control_dt`, `substeps`, `max_accel`,
+    `max_brake`, `min_speed`, `speed_margin`, reward weights.
+
+    ## Version history
+
+    - v0: initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 20}
+
+    def __init__(self, render_mode: str | None = None, **kwargs):
+        self.config = _config(kwargs)
+        self.task = SuitcaseTask(self.config, 1)
+        self.observation_space, self.action_space = self.task.observation_space, self.task.action_space
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_fps": round(1 / self.config.control_dt)}
+
+
+class SuitcaseSpeedVectorEnv(TaskVectorEnv):
+    """Native vector version of `SuitcaseSpeedEnv`."""
+
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int, autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+                 max_episode_steps: int | None = None, render_mode: str | None = None, **kwargs):
+        if render_mode is not None:
+            raise ValueError("the native vector env does not render; use a single env with render_mode")
+        self.config = _config(kwargs)
+        self.task = SuitcaseTask(self.config, num_envs)
+        self._setup(num_envs, max_episode_steps or EPISODE_STEPS, autoreset_mode)
+        self.render_mode = None

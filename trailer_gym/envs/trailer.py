@@ -1,0 +1,202 @@
+"""Trailer environments: towing-speed control and a semi-active hitch damper."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from gymnasium.vector import AutoresetMode
+
+from .base import TaskEnv, TaskVectorEnv, reject_unknown
+from .trailer_task import EPISODE_STEPS, Range, TrailerTask, TrailerTaskConfig
+
+_SPEED_DEFAULTS: dict[str, Any] = {"task": "speed"}
+_DAMPER_DEFAULTS: dict[str, Any] = {"task": "damper", "desired_speed": Range(12.0, 26.0), "w_hitch_force": 0.5}
+
+
+def _config(env_id: str, defaults: dict[str, Any], kwargs: dict[str, Any]) -> TrailerTaskConfig:
+    allowed = TrailerTaskConfig.field_names() - {"task"}
+    reject_unknown(kwargs, allowed, env_id)
+    for key, value in list(kwargs.items()):  # accept (low, high) tuples for ranges
+        if isinstance(getattr(TrailerTaskConfig(), key), Range) and not isinstance(value, Range):
+            low, high = (value, value) if isinstance(value, (int, float)) else value
+            kwargs[key] = Range(float(low), float(high))
+    return TrailerTaskConfig(**{**defaults, **kwargs})
+
+
+class TrailerSpeedEnv(TaskEnv):
+    """
+    ## Description
+
+    A car tows the 4-DoF trailer of Horvath & Takacs (2020) along a straight road; one wheel meets a
+    cylindrical obstacle that knocks the trailer into snaking (yaw-hitch oscillation) and rocking
+    (roll with alternating wheel lift-off). The agent commands the car's longitudinal acceleration.
+    It should keep making progress near a desired cruising speed that lies in the trailer's unstable
+    speed window, while suppressing snaking and rocking. Slowing down below the window damps the
+    oscillation but costs progress; the legal limit (desired speed + 2 m/s) forbids escaping upwards.
+
+    The default vehicle is the paper's Fig. 5 trailer *badly loaded*: the height f of its centre of
+    mass above the hitch is drawn per episode from U(0.95, 1.15) m (the paper: 1.0 m). Higher loads
+    widen the unstable window (7-44 m/s at f = 1.1) and make the obstacle's kick end in roll-over.
+    Without control, 19 % of episodes roll over and 48 % end in sustained snaking (|psi| > 3 deg in
+    the last 5 s); braking to 8 m/s at the first yaw-rate oscillation saves all roll-overs.
+
+    ## Action space
+
+    `Box(-1, 1, (1,), float32)`: towing acceleration, a = action * 2.0 m/s^2 for action >= 0 and
+    action * 6.0 m/s^2 (braking) below; the speed is kept in [5 m/s, v_des + 2 m/s] (the applied
+    acceleration is reduced where it would leave that band). Out-of-range actions are clipped.
+
+    ## Observation space
+
+    `Box(-inf, inf, (k,), float32)`, each entry the physical value divided by its scale.
+
+    `obs_mode="full"` (k = 10):
+
+    | Num | Observation | Unit | Scale |
+    |-----|-------------|------|-------|
+    | 0 | yaw (hitch) angle psi | rad | 0.1 |
+    | 1 | pitch theta | rad | 0.05 |
+    | 2 | roll phi | rad | 0.1 |
+    | 3 | lateral hitch displacement u | m | 0.05 |
+    | 4-7 | rates of psi, theta, phi, u | rad/s, m/s | 0.5, 0.5, 0.5, 0.25 |
+    | 8 | towing speed v | m/s | 10 |
+    | 9 | desired speed v_des | m/s | 10 |
+
+    `obs_mode="sensors"` (k = 6): what a car-trailer sensor set gives: yaw rate (0.5 rad/s), roll
+    rate (0.5 rad/s), lateral acceleration of the trailer's centre of mass along its lateral axis
+    (5 m/s^2; backward difference over the last 2.5 ms RK4 step), hitch angle psi (0.1 rad), speed
+    and desired speed (10 m/s).
+
+    ## Rewards
+
+    Per step the sum of the terms reported in `info` (`reward_<term>`):
+    progress `v / v_des`; roll `-0.5 (phi / 10 deg)^2`; yaw_rate `-0.5 (psi_d / 0.2 rad/s)^2`; hitch
+    `-0.2 (u / 0.05 m)^2`; load_transfer `-0.5 LTR^2` with LTR = |F_L - F_R| / (F_L + F_R) (1 at wheel
+    lift-off); effort `-0.05 (a / 6 m/s^2)^2`; termination `-100` on the step that ends the episode
+    by a failure; hitch_force is 0 here. Weights are the `w_*` arguments.
+
+    ## Starting state
+
+    Rectilinear motion at v0 = v_des ~ U(15, 27) m/s; an obstacle of diameter d0 ~ U(0.05, 0.25) m
+    under the left or right wheel (equal odds) after the wheel has travelled U(5, 20) m. All drawn
+    from `reset(seed=...)`; `reset(options={...})` fixes any of `v0, v_des, d0, side, distance,
+    load_height, vehicle` (a TrailerParams) or adds `perturbation` (initial_state keywords, e.g.
+    `{"phi": 0.05}`).
+
+    ## Episode end
+
+    Termination: roll-over (|phi| > 35 deg), jack-knife (|psi| > 60 deg), pitch-over (|theta| > 30
+    deg) or a diverged simulation; `info["termination_cause"]` names it ("" otherwise).
+    Truncation: 800 steps (40 s at 20 Hz).
+
+    ## Arguments
+
+    `gym.make("trailer_gym/TrailerSpeed-v0", **kwargs)` accepts every field of
+    `TrailerTaskConfig` except `task` (unknown names raise TypeError): `obs_mode` ("full" or
+    "sensors"), `vehicle` (TrailerParams), `load_height`, `desired_speed`, `obstacle_diameter`,
+    `obstacle_distance` ((low, high) in SI units), `domain_randomization` (draw mass, geometry,
+    suspension, hitch stiffness and tyre from reference.md §5), `control_dt` (0.05 s), `substeps`
+    (20 RK4 steps), `max_accel`, `max_brake`, `min_speed`, `speed_margin`, limits and reward weights.
+
+    ## Version history
+
+    - v0: initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 20}
+
+    def __init__(self, render_mode: str | None = None, **kwargs):
+        self.config = _config("TrailerSpeed-v0", _SPEED_DEFAULTS, kwargs)
+        self.task = TrailerTask(self.config, 1)
+        self.observation_space, self.action_space = self.task.observation_space, self.task.action_space
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_fps": round(1 / self.config.control_dt)}
+
+
+class TrailerHitchDamperEnv(TaskEnv):
+    """
+    ## Description
+
+    The trailer of `TrailerSpeed-v0` towed at a constant speed drawn from U(12, 26) m/s (the paper's
+    unstable window); the agent sets a semi-active lateral hitch damper c1(t) in [0, 20000] N s/m
+    (dissipative only: it can only choose how hard to resist u_dot). The hitch force transmitted to
+    the car, |k1 u + c1 u_d|, costs: a stiff damper stops the hitch motion but passes the trailer's
+    sway to the car, a soft one lets snaking grow, so no constant setting is optimal.
+
+    ## Action space
+
+    `Box(-1, 1, (1,), float32)`: c1 = 0 + (action + 1) / 2 * 20000 N s/m.
+
+    ## Observation space
+
+    As `TrailerSpeed-v0` plus the current damper setting (c1 / c1_max, last entry):
+    k = 11 (`obs_mode="full"`) or 7 (`"sensors"`).
+
+    ## Rewards
+
+    As `TrailerSpeed-v0` without progress and effort, plus hitch_force `-0.5 (F_hitch / 2000 N)^2`.
+
+    ## Starting state
+
+    As `TrailerSpeed-v0` (v0 = v_des, the towing speed).
+
+    ## Episode end
+
+    As `TrailerSpeed-v0`.
+
+    ## Arguments
+
+    As `TrailerSpeed-v0`; `c1_min`, `c1_max` set the damper range.
+
+    ## Version history
+
+    - v0: initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 20}
+
+    def __init__(self, render_mode: str | None = None, **kwargs):
+        self.config = _config("TrailerHitchDamper-v0", _DAMPER_DEFAULTS, kwargs)
+        if self.config.vehicle.rigid_hitch:
+            raise ValueError("TrailerHitchDamper-v0 needs a compliant hitch (vehicle.k1 finite)")
+        self.task = TrailerTask(self.config, 1)
+        self.observation_space, self.action_space = self.task.observation_space, self.task.action_space
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_fps": round(1 / self.config.control_dt)}
+
+
+class _TrailerVectorEnv(TaskVectorEnv):
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+    _env_id = ""
+    _defaults: dict[str, Any] = {}
+
+    def __init__(self, num_envs: int, autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+                 max_episode_steps: int | None = None, render_mode: str | None = None, **kwargs):
+        if render_mode is not None:
+            raise ValueError("the native vector env does not render; use a single env with render_mode")
+        self.config = _config(self._env_id, self._defaults, kwargs)
+        self.task = TrailerTask(self.config, num_envs)
+        self._setup(num_envs, max_episode_steps or EPISODE_STEPS, autoreset_mode)
+        self.render_mode = None
+
+
+class TrailerSpeedVectorEnv(_TrailerVectorEnv):
+    """Native vector version of `TrailerSpeedEnv` (same arguments plus num_envs, autoreset_mode)."""
+
+    _env_id, _defaults = "TrailerSpeed-v0", _SPEED_DEFAULTS
+
+
+class TrailerHitchDamperVectorEnv(_TrailerVectorEnv):
+    """Native vector version of `TrailerHitchDamperEnv`."""
+
+    _env_id, _defaults = "TrailerHitchDamper-v0", _DAMPER_DEFAULTS
+
+
+def default_config(env_id: str) -> TrailerTaskConfig:
+    return _config(env_id, _SPEED_DEFAULTS if "Speed" in env_id else _DAMPER_DEFAULTS, {})
+
+

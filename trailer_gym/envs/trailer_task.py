@@ -1,0 +1,365 @@
+"""Batched trailer tasks: towing-speed control and semi-active hitch damping.
+
+Pure arrays over n members on the RK4 kernel of ``trailer_gym.dynamics.trailer``; the Gymnasium
+classes in ``trailer_gym.envs.trailer`` are thin shells over these.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import gymnasium as gym
+import numba
+import numpy as np
+
+from ..dynamics import trailer as core
+from ..dynamics.road import Obstacle
+from ..params import TrailerParams
+from ..simulation import initial_state
+
+REWARD_TERMS = ("progress", "roll", "yaw_rate", "hitch", "load_transfer", "hitch_force", "effort", "termination")
+CAUSES = ("", "rolled_over", "pitched_over", "jackknifed", "diverged")
+_REWARD_KEYS = tuple(f"reward_{t}" for t in REWARD_TERMS)
+EPISODE_STEPS = 800  # 40 s at the default 20 Hz (the registered time limit)
+OBS_BOUND = 100.0  # observation bound in scaled units (documented; observations are clipped to it)
+
+
+@dataclass(frozen=True)
+class Range:
+    """A uniform distribution [low, high] (low == high: fixed)."""
+
+    low: float
+    high: float
+
+    def __post_init__(self):
+        if not (math.isfinite(self.low) and math.isfinite(self.high) and self.low <= self.high):
+            raise ValueError(f"Range needs finite low <= high, got ({self.low}, {self.high})")
+
+    def sample(self, rng: np.random.Generator) -> float:
+        return float(self.low if self.low == self.high else rng.uniform(self.low, self.high))
+
+
+def _rng_field(low, high):
+    return field(default_factory=lambda: Range(low, high))
+
+
+@dataclass(frozen=True)
+class TrailerTaskConfig:
+    """Scenario, control and reward of a trailer task (all SI units; defaults documented in the env).
+
+    ``task`` is "speed" (the action is the towing acceleration) or "damper" (the action is the
+    lateral hitch damping c1 at constant speed).
+    """
+
+    task: str = "speed"
+    obs_mode: str = "full"  # "full" state or "sensors"
+    vehicle: TrailerParams = field(default_factory=TrailerParams)
+    load_height: Range = _rng_field(0.95, 1.15)  # f [m] drawn per episode: how badly the trailer is loaded
+    domain_randomization: bool = False  # also draw m, l, b, e, h, k, c, k1, B C D (reference.md §5)
+    desired_speed: Range = _rng_field(15.0, 27.0)  # [m/s]; the damper task tows at this speed
+    obstacle_diameter: Range = _rng_field(0.05, 0.25)  # [m]
+    obstacle_distance: Range = _rng_field(5.0, 20.0)  # [m] travelled by the wheel before the hit
+    tyre_radius: float = 0.3  # [m] shapes the obstacle profile
+    control_dt: float = 0.05  # [s] 20 Hz
+    substeps: int = 20  # RK4 steps per control step (2.5 ms)
+    max_accel: float = 2.0  # [m/s^2] at action +1
+    max_brake: float = 6.0  # [m/s^2] at action -1
+    min_speed: float = 5.0  # [m/s]
+    speed_margin: float = 2.0  # [m/s] the legal limit above the desired speed
+    c1_min: float = 0.0  # [N s/m]
+    c1_max: float = 20000.0  # [N s/m]
+    roll_limit: float = math.radians(35.0)  # past the static tipping angle atan(b / (h + f)) ~ 28 deg
+    yaw_limit: float = math.radians(60.0)  # jack-knife
+    pitch_limit: float = math.radians(30.0)
+    w_progress: float = 1.0
+    w_roll: float = 0.5
+    w_yaw_rate: float = 0.5
+    w_hitch: float = 0.2
+    w_load_transfer: float = 0.5
+    w_hitch_force: float = 0.0  # the damper task sets 0.5
+    w_effort: float = 0.05
+    termination_penalty: float = 100.0
+    roll_ref: float = math.radians(10.0)  # [rad] penalty scales
+    yaw_rate_ref: float = 0.2  # [rad/s]
+    hitch_ref: float = 0.05  # [m]
+    hitch_force_ref: float = 2000.0  # [N]
+
+    def __post_init__(self):
+        if self.task not in ("speed", "damper"):
+            raise ValueError(f"task must be 'speed' or 'damper', got {self.task!r}")
+        if self.obs_mode not in ("full", "sensors"):
+            raise ValueError(f"obs_mode must be 'full' or 'sensors', got {self.obs_mode!r}")
+        if not isinstance(self.vehicle, TrailerParams):
+            raise TypeError(f"vehicle must be a TrailerParams, got {type(self.vehicle).__name__}")
+        for name in ("control_dt", "max_accel", "max_brake", "min_speed", "tyre_radius", "roll_limit", "yaw_limit",
+                     "pitch_limit", "roll_ref", "yaw_rate_ref", "hitch_ref", "hitch_force_ref"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        for name in ("speed_margin", "c1_min", "termination_penalty") + tuple(f"w_{t}" for t in REWARD_TERMS[:-1]):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        if not (isinstance(self.substeps, int) and self.substeps >= 1):
+            raise ValueError(f"substeps must be an int >= 1, got {self.substeps!r}")
+        if self.c1_max <= self.c1_min:
+            raise ValueError(f"c1_max must exceed c1_min, got {self.c1_min}, {self.c1_max}")
+        if self.desired_speed.low < self.min_speed:
+            raise ValueError(f"desired_speed must stay >= min_speed = {self.min_speed} m/s, got {self.desired_speed}")
+        if not (self.obstacle_diameter.low > 0 and self.obstacle_diameter.high < 2 * self.tyre_radius):
+            raise ValueError(f"obstacle_diameter must lie in (0, 2 tyre_radius), got {self.obstacle_diameter}")
+        if self.load_height.low <= -self.vehicle.h:
+            raise ValueError(f"load_height must stay above -h = {-self.vehicle.h} m, got {self.load_height}")
+
+    @property
+    def substep_dt(self) -> float:
+        return self.control_dt / self.substeps
+
+    @classmethod
+    def field_names(cls) -> set[str]:
+        return {f.name for f in dataclasses.fields(cls)}
+
+
+def randomized_vehicle(base: TrailerParams, rng: np.random.Generator) -> TrailerParams:
+    """A vehicle drawn from the realistic ranges of reference.md §5 (uniform, k1 log-uniform)."""
+    m = rng.uniform(500.0, 3500.0)
+    l = rng.uniform(2.5, 5.0)
+    hitch_share = rng.uniform(0.04, 0.12)
+    L, W, H = rng.uniform(2.0, 5.5), rng.uniform(1.5, 2.3), rng.uniform(1.0, 2.0)  # load box
+    return base.replace(
+        m=m, l=l, e=hitch_share * l, b=rng.uniform(0.7, 1.0), h=rng.uniform(0.3, 0.6),
+        k=rng.uniform(2e4, 1e5), c=rng.uniform(1e3, 6e3), k1=float(np.exp(rng.uniform(np.log(5e3), np.log(1e5)))),
+        B=rng.uniform(6.0, 20.0) / (base.C * base.D),
+        theta_x=m * (W**2 + H**2) / 12, theta_y=m * (L**2 + H**2) / 12, theta_z=m * (L**2 + W**2) / 12,
+    )
+
+
+@numba.njit(cache=True)
+def _lateral_velocity_of_C(x, p):
+    """Ground velocity of the centre of mass C projected on the trailer's lateral direction."""
+    psi, theta, phi = x[0], x[1], x[2]
+    psid, thetad, phid = x[4], x[5], x[6]
+    l, e, f = p[0], p[2], p[3]
+    # eq. (4): body angular velocity
+    wx = phid - psid * math.sin(theta)
+    wy = thetad * math.cos(phi) + psid * math.cos(theta) * math.sin(phi)
+    wz = psid * math.cos(theta) * math.cos(phi) - thetad * math.sin(phi)
+    cx, cy, cz = -(l - e), 0.0, f
+    vb = (wy * cz - wz * cy, wz * cx - wx * cz, wx * cy - wy * cx)  # omega x r_AC (body)
+    cps, sps, cth, sth, cph, sph = math.cos(psi), math.sin(psi), math.cos(theta), math.sin(theta), math.cos(phi), math.sin(phi)
+    # second row of R = Rz Ry Rx and the first, for the ground velocity
+    vX = cps * cth * vb[0] + (cps * sth * sph - sps * cph) * vb[1] + (cps * sth * cph + sps * sph) * vb[2] + x[9]
+    vY = sps * cth * vb[0] + (sps * sth * sph + cps * cph) * vb[1] + (sps * sth * cph - cps * sph) * vb[2] + x[7]
+    return -sps * vX + cps * vY
+
+
+@numba.njit(cache=True)
+def lateral_velocities(x, p, out):
+    for j in range(x.shape[0]):
+        out[j] = _lateral_velocity_of_C(x[j], p[j])
+
+
+class TrailerTask:
+    """n trailers under one TrailerTaskConfig (see module docstring)."""
+
+    def __init__(self, config: TrailerTaskConfig, n: int):
+        self.config, self.n = config, n
+        self.x = np.tile(initial_state(config.desired_speed.low), (n, 1))
+        self.params = np.tile(config.vehicle.to_array(), (n, 1))
+        self.obstacles = np.tile(Obstacle(config.obstacle_diameter.low).to_array(config.vehicle.l), (n, 1))
+        self.v_des = np.full(n, config.desired_speed.low)
+        self.accel = np.zeros(n)
+        self.loads = np.full((n, 2), config.vehicle.static_wheel_load)
+        self.a_lat = np.zeros(n)
+        self.status = np.zeros(n, dtype=np.int8)
+        self._steps = np.zeros(n, dtype=np.int64)
+        self.episode = [dict() for _ in range(n)]  # the drawn scenario of each member
+        self._d0 = np.zeros(n)
+        self.observation_space = self._observation_space()
+        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+
+    # ------------------------------------------------------------------ spaces and observations
+    OBS_FULL = ("psi", "theta", "phi", "u", "psi_d", "theta_d", "phi_d", "u_d", "v", "v_des", "c1")
+    OBS_SENSORS = ("psi_d", "phi_d", "a_lat", "psi", "v", "v_des", "c1")
+    SCALES = {"psi": 0.1, "theta": 0.05, "phi": 0.1, "u": 0.05, "psi_d": 0.5, "theta_d": 0.5, "phi_d": 0.5,
+              "u_d": 0.25, "v": 10.0, "v_des": 10.0, "a_lat": 5.0, "c1": 1.0}
+
+    @property
+    def obs_names(self) -> tuple[str, ...]:
+        names = self.OBS_FULL if self.config.obs_mode == "full" else self.OBS_SENSORS
+        return names if self.config.task == "damper" else names[:-1]
+
+    def _observation_space(self) -> gym.spaces.Box:
+        k = len(self.obs_names)
+        return gym.spaces.Box(-OBS_BOUND, OBS_BOUND, shape=(k,), dtype=np.float32)
+
+    def observe(self) -> np.ndarray:
+        cfg = self.config
+        cols = {"psi": self.x[:, 0], "theta": self.x[:, 1], "phi": self.x[:, 2], "u": self.x[:, 3],
+                "psi_d": self.x[:, 4], "theta_d": self.x[:, 5], "phi_d": self.x[:, 6], "u_d": self.x[:, 7],
+                "v": self.x[:, 9], "v_des": self.v_des, "a_lat": self.a_lat,
+                "c1": (self.params[:, 9] - cfg.c1_min) / (cfg.c1_max - cfg.c1_min)}
+        obs = np.stack([cols[n] / self.SCALES[n] for n in self.obs_names], axis=1).astype(np.float32)
+        # a diverged member has ended already; beyond the bound the vehicle has long failed
+        return np.clip(np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0), -OBS_BOUND, OBS_BOUND)
+
+    # ------------------------------------------------------------------ episodes
+    def reset_member(self, i: int, rng: np.random.Generator, options: dict | None) -> None:
+        cfg = self.config
+        opts = dict(options or {})
+        unknown = set(opts) - {"v0", "v_des", "d0", "side", "distance", "load_height", "vehicle", "perturbation"}
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; allowed: v0, v_des, d0, side, distance, "
+                             "load_height, vehicle, perturbation")
+        # draw everything in a fixed order so that options do not shift the random stream
+        vehicle = randomized_vehicle(cfg.vehicle, rng) if cfg.domain_randomization else cfg.vehicle
+        f = cfg.load_height.sample(rng)
+        v_des = cfg.desired_speed.sample(rng)
+        d0 = cfg.obstacle_diameter.sample(rng)
+        side = "left" if rng.random() < 0.5 else "right"
+        distance = cfg.obstacle_distance.sample(rng)
+        vehicle = opts.get("vehicle", vehicle.replace(f=float(opts.get("load_height", f))))
+        v_des = float(opts.get("v_des", v_des))
+        v0 = float(opts.get("v0", v_des))
+        d0, side, distance = float(opts.get("d0", d0)), opts.get("side", side), float(opts.get("distance", distance))
+        if not (cfg.min_speed <= v0 <= v_des + cfg.speed_margin):
+            raise ValueError(f"option v0 must lie in [min_speed, v_des + speed_margin], got {v0}")
+        obstacle = Obstacle(d0, side=side, distance=distance, tyre_radius=cfg.tyre_radius) if d0 > 0 else None
+        self.x[i] = initial_state(v0, **opts.get("perturbation", {}))
+        if vehicle.rigid_hitch:
+            self.x[i, 3] = self.x[i, 7] = 0.0
+        self.params[i] = vehicle.to_array()
+        if cfg.task == "damper":
+            self.params[i, 9] = cfg.c1_min
+        self.obstacles[i] = obstacle.to_array(vehicle.l) if obstacle else np.array([-1.0, 0.0, 0.0, 1.0])
+        self.v_des[i] = v_des
+        self.accel[i] = 0.0
+        self.status[i] = core.OK
+        self.loads[i] = vehicle.static_wheel_load
+        self.a_lat[i] = 0.0
+        self.episode[i] = {"v0": v0, "v_des": v_des, "d0": d0, "side": side, "distance": distance, "load_height": vehicle.f}
+        self._d0[i] = d0
+
+    def member_info(self, i: int) -> dict:
+        info = {f"reward_{t}": 0.0 for t in REWARD_TERMS}
+        info.update(termination_cause="", speed=float(self.x[i, 9]), v_des=float(self.v_des[i]),
+                    obstacle_d0=float(self.episode[i].get("d0", 0.0)), load_transfer=0.0,
+                    hitch_force=0.0, c1=float(self.params[i, 9]), acceleration=0.0)
+        return info
+
+    # ------------------------------------------------------------------ dynamics
+    def _constants(self) -> np.ndarray:
+        cfg = self.config
+        return np.array([
+            1.0 if cfg.task == "speed" else 0.0, cfg.max_accel, cfg.max_brake, cfg.control_dt, cfg.min_speed,
+            cfg.speed_margin, cfg.c1_min, cfg.c1_max, cfg.substep_dt, float(cfg.substeps), cfg.roll_limit,
+            cfg.pitch_limit, cfg.yaw_limit, cfg.w_progress, cfg.w_roll, cfg.w_yaw_rate, cfg.w_hitch,
+            cfg.w_load_transfer, cfg.w_hitch_force, cfg.w_effort, cfg.termination_penalty, cfg.roll_ref,
+            cfg.yaw_rate_ref, cfg.hitch_ref, cfg.hitch_force_ref])
+
+    def step(self, actions: np.ndarray, active: np.ndarray):
+        if not hasattr(self, "_k"):
+            self._k = self._constants()
+            self._terms = np.zeros((self.n, len(REWARD_TERMS)))
+            self._out = np.zeros((self.n, 3))  # load transfer ratio, hitch force, failed flag
+            self._reward = np.zeros(self.n)
+        _task_step(self.x, self.params, self.obstacles, self.v_des, actions[:, 0], active, self._k, self.accel,
+                   self.loads, self.a_lat, self.status, self._steps, self._terms, self._reward, self._out)
+        failed = self._out[:, 2] > 0
+        self._failed = failed
+        return self._reward.copy(), failed
+
+    def step_infos(self) -> dict[str, np.ndarray]:
+        """Per-member info of the last step, as arrays (the vector env's format)."""
+        causes = np.full(self.n, "", dtype=object)
+        if self._failed.any():
+            causes[self._failed] = [CAUSES[s] for s in self.status[self._failed]]
+        infos = {f"reward_{key}": self._terms[:, i].copy() for i, key in enumerate(REWARD_TERMS)}
+        infos.update(termination_cause=causes, speed=self.x[:, 9].copy(), v_des=self.v_des.copy(),
+                     obstacle_d0=self._d0.copy(), load_transfer=self._out[:, 0].copy(),
+                     hitch_force=self._out[:, 1].copy(), c1=self.params[:, 9].copy(), acceleration=self.accel.copy())
+        return infos
+
+    def step_info(self, i: int) -> dict:
+        """Member i's info of the last step, as Python scalars (the single env's format)."""
+        terms = self._terms[i].tolist()
+        info = {name: terms[t] for t, name in enumerate(_REWARD_KEYS)}
+        info.update(termination_cause=CAUSES[self.status[i]] if self._failed[i] else "", speed=float(self.x[i, 9]),
+                    v_des=float(self.v_des[i]), obstacle_d0=float(self._d0[i]), load_transfer=float(self._out[i, 0]),
+                    hitch_force=float(self._out[i, 1]), c1=float(self.params[i, 9]), acceleration=float(self.accel[i]))
+        return info
+
+
+def _task_step_body(x, params, obstacles, v_des, act, active, k, accel, loads, a_lat, status, steps, terms, reward, out):
+    """One control step of every active member: action -> physics -> rewards (all in place)."""
+    speed_task = k[0] > 0.5
+    max_accel, max_brake, control_dt, min_speed, margin, c1_min, c1_max = k[1], k[2], k[3], k[4], k[5], k[6], k[7]
+    dt, substeps = k[8], int(k[9])
+    roll_limit, pitch_limit, yaw_limit = k[10], k[11], k[12]
+    w_prog, w_roll, w_yaw, w_hitch, w_ltr, w_force, w_eff, penalty = k[13], k[14], k[15], k[16], k[17], k[18], k[19], k[20]
+    roll_ref, yaw_ref, hitch_ref, force_ref = k[21], k[22], k[23], k[24]
+    n = x.shape[0]
+    for j in numba.prange(n):
+        reward[j] = 0.0
+        for t in range(terms.shape[1]):
+            terms[j, t] = 0.0
+        out[j, 0] = out[j, 1] = out[j, 2] = 0.0
+        if not active[j]:
+            continue
+        a = act[j]
+        if speed_task:
+            acc = a * max_accel if a >= 0 else a * max_brake
+            v = x[j, 9]
+            v_next = min(max(v + acc * control_dt, min_speed), v_des[j] + margin)
+            accel[j] = (v_next - v) / control_dt  # the speed stays within the limits
+        else:
+            accel[j] = 0.0
+            params[j, 9] = c1_min + 0.5 * (a + 1.0) * (c1_max - c1_min)
+        p = params[j]
+        pt = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9],
+              p[10], p[11], p[12], p[13], p[14], p[15], p[16], p[17], p[18], p[19])
+        o = obstacles[j]
+        ot = (o[0], o[1], o[2], o[3])
+        st, done = core._rk4_member(x[j], accel[j], pt, ot, dt, substeps - 1, roll_limit, pitch_limit, yaw_limit,
+                                    loads[j])
+        if st == core.OK:
+            before = _lateral_velocity_of_C(x[j], p)
+            st, done = core._rk4_member(x[j], accel[j], pt, ot, dt, 1, roll_limit, pitch_limit, yaw_limit, loads[j])
+            if st == core.OK:
+                a_lat[j] = (_lateral_velocity_of_C(x[j], p) - before) / dt
+        status[j] = st
+        failed = st != core.OK
+        if failed:
+            for i in range(x.shape[1]):  # keep observations finite: the episode ends here
+                if not math.isfinite(x[j, i]):
+                    x[j, i] = 0.0
+            out[j, 2] = 1.0
+            terms[j, 7] = -penalty
+        else:
+            total = loads[j, 0] + loads[j, 1]
+            ltr = abs(loads[j, 1] - loads[j, 0]) / total if total > 1e-9 else 1.0
+            force = 0.0 if math.isinf(p[8]) else abs(p[8] * x[j, 3] + p[9] * x[j, 7])
+            out[j, 0], out[j, 1] = ltr, force
+            terms[j, 1] = -w_roll * (x[j, 2] / roll_ref) ** 2
+            terms[j, 2] = -w_yaw * (x[j, 4] / yaw_ref) ** 2
+            terms[j, 3] = -w_hitch * (x[j, 3] / hitch_ref) ** 2
+            terms[j, 4] = -w_ltr * ltr * ltr
+            terms[j, 5] = -w_force * (force / force_ref) ** 2
+        if speed_task:
+            terms[j, 0] = w_prog * x[j, 9] / v_des[j]
+            terms[j, 6] = -w_eff * (accel[j] / max_brake) ** 2
+        total_reward = 0.0
+        for t in range(terms.shape[1]):
+            total_reward += terms[j, t]
+        reward[j] = total_reward
+
+
+_task_step_serial = numba.njit(cache=True)(_task_step_body)
+_task_step_parallel = numba.njit(cache=True, parallel=True)(_task_step_body)
+
+
+def _task_step(*args):
+    kernel = _task_step_parallel if args[0].shape[0] >= core.PARALLEL_THRESHOLD else _task_step_serial
+    kernel(*args)
