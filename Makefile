@@ -9,7 +9,8 @@ STAMP := $(VENV)/.installed
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e ".[dev]"
+	$(PY) -m pip install --quiet torch==2.13.0  # the CPU build on this disk; an unpinned torch pulls CUDA
+	$(PY) -m pip install --quiet -e ".[dev,train]"
 	touch $(STAMP)
 
 demo: $(STAMP)  ## main job: the paper's stability analysis and simulations as figures in docs/figures

@@ -232,7 +232,10 @@ class SuitcaseSpeedEnv(TaskEnv):
     inside the step). A small cylindrical obstacle under one wheel sets it rocking from wheel to
     wheel; the faster the walk, the smaller the obstacle that tips it over (the seed paper's Fig.
     2b). The agent controls the walking acceleration: keep walking near a desired pace, don't let the
-    suitcase tip over.
+    suitcase tip over. Measured (bench/benchmark_difficulty.py, 128 episodes): walking at the desired
+    pace tips 48 % of the suitcases over; slowing down only once it rocks still loses 31 % (the
+    tip-over follows the bump within a fraction of a second); walking carefully at 0.6 m/s loses
+    under 1 %, at a third of the progress. Knowing when to be careful is the task.
 
     ## Action space
 

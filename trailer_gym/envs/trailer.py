@@ -10,7 +10,8 @@ from .base import TaskEnv, TaskVectorEnv, reject_unknown
 from .trailer_task import EPISODE_STEPS, Range, TrailerTask, TrailerTaskConfig
 
 _SPEED_DEFAULTS: dict[str, Any] = {"task": "speed"}
-_DAMPER_DEFAULTS: dict[str, Any] = {"task": "damper", "desired_speed": Range(12.0, 26.0), "w_hitch_force": 0.5}
+_DAMPER_DEFAULTS: dict[str, Any] = {"task": "damper", "desired_speed": Range(12.0, 26.0), "w_hitch_force": 0.5,
+                                     "hitch_force_ref": 500.0}
 
 
 def _config(env_id: str, defaults: dict[str, Any], kwargs: dict[str, Any]) -> TrailerTaskConfig:
@@ -37,8 +38,9 @@ class TrailerSpeedEnv(TaskEnv):
     The default vehicle is the paper's Fig. 5 trailer *badly loaded*: the height f of its centre of
     mass above the hitch is drawn per episode from U(0.95, 1.15) m (the paper: 1.0 m). Higher loads
     widen the unstable window (7-44 m/s at f = 1.1) and make the obstacle's kick end in roll-over.
-    Without control, 19 % of episodes roll over and 48 % end in sustained snaking (|psi| > 3 deg in
-    the last 5 s); braking to 8 m/s at the first yaw-rate oscillation saves all roll-overs.
+    Measured (bench/benchmark_difficulty.py, 128 episodes): without control 26 % of the episodes roll
+    over and 39 % more end in sustained snaking (|psi| > 3 deg in the last 5 s); braking to 6 m/s at
+    the first yaw-rate oscillation (|psi_d| > 0.05 rad/s) saves all of them, at 7.6 m/s mean speed.
 
     ## Action space
 
@@ -136,7 +138,10 @@ class TrailerHitchDamperEnv(TaskEnv):
 
     ## Rewards
 
-    As `TrailerSpeed-v0` without progress and effort, plus hitch_force `-0.5 (F_hitch / 2000 N)^2`.
+    As `TrailerSpeed-v0` without progress and effort, plus hitch_force `-0.5 (F_hitch / 500 N)^2`.
+    Measured (bench/benchmark_difficulty.py, 128 episodes): c1 = 0 fails 77 % of the episodes; the
+    best constant damper (2000-4000 N s/m) returns -6.7 on average; the on-off law "c1_max while the
+    hitch moves away from the centre, c1_min otherwise" returns -3.7: no constant setting is optimal.
 
     ## Starting state
 
