@@ -217,3 +217,15 @@ def test_fuzz_random_actions_stay_finite_or_end_with_a_cause(env_id, seed, scale
             break
         if trunc:
             break
+
+
+def test_sb3_subproc_vec_env_runs_the_envs():
+    vec_env = pytest.importorskip("stable_baselines3.common.vec_env")
+    # spawned workers start empty: the "module:id" form imports trailer_gym there
+    env = vec_env.SubprocVecEnv([lambda: gym.make("trailer_gym:trailer_gym/TrailerSpeed-v0")] * 2, start_method="spawn")
+    try:
+        obs = env.reset()
+        obs, reward, done, info = env.step(np.zeros((2, 1), dtype=np.float32))
+        assert obs.shape == (2, 10) and np.all(np.isfinite(reward))
+    finally:
+        env.close()

@@ -171,3 +171,36 @@ def test_bad_input_names_the_field(params):
         simulate_suitcase(params, 1.0, obstacle=SuitcaseObstacle(0.07))
     with pytest.raises(ValueError, match="t_end"):
         simulate_suitcase(params, -1.0)
+
+
+def test_impact_reduces_to_housner_in_the_planar_limit():
+    """A very long handle makes the hand-to-wheel axes parallel edges: the spatial impact law must
+    approach Housner's planar ratio omega+/omega- = 1 - 2 m b^2 / I_P (suitcase_models.md §5.3)."""
+    m, b, f, Tx = 10.0, 0.17, 0.25, 0.3
+    ratios = []
+    for l in (50.0, 400.0):
+        params = SuitcaseParams(m=m, l=l, b=b, e=0.0, f=f, H=0.5, theta_x=Tx, theta_y=0.4, theta_z=0.4)
+        p = params.to_array()
+        y = suitcase_initial_state(params, 0.0)
+        R = np.array(S.rotation(y[:4])).reshape(3, 3)
+        rho_R, rho_L = (R @ np.array(S._body_points(p)[k]) for k in (0, 1))
+        u_R = rho_R / np.linalg.norm(rho_R)
+        y[4:7] = 1.0 * u_R
+        if S._geometry(y, p, NO_OBSTACLE)[6][1] > 0:
+            y[4:7] = -y[4:7]
+        after, mode = S._impact(y, S.RIGHT_ONLY, S.LEFT, p, NO_OBSTACLE)
+        ratios.append(np.linalg.norm(after[4:7]) / np.linalg.norm(y[4:7]))
+    I_P = Tx + m * (b**2 + f**2)  # about the edge
+    housner = 1 - 2 * m * b**2 / I_P
+    assert abs(ratios[1] - housner) < abs(ratios[0] - housner) + 1e-12  # converging
+    assert ratios[1] == pytest.approx(housner, rel=1e-3)
+
+
+def test_restitution_makes_the_landing_wheel_bounce(params):
+    x0 = suitcase_initial_state(params, 0.0, lift=0.03)
+    inelastic = simulate_suitcase(params, 2.0, speed=0.0, x0=x0)
+    bouncy = simulate_suitcase(params.replace(restitution=0.5), 2.0, speed=0.0, x0=x0)
+    assert sum(e.kind == "impact" for e in bouncy.events) > sum(e.kind == "impact" for e in inelastic.events)
+    p = params.to_array()
+    E = np.array([S.energy(y, p) for y in bouncy.state])
+    assert np.max(np.diff(E)) < 1e-6 and bouncy.status == "ok"
