@@ -1,0 +1,398 @@
+"""Evaluate trained models and baselines on the same held-out episodes (``python evaluate.py``).
+
+Every controller runs on one native vector env whose member i is seeded ``seed + i`` (one episode
+each), so all controllers meet exactly the same vehicles, speeds and obstacles. Per episode:
+
+return; failure (any termination) and roll-over / tip-over; peak |phi| and |psi| [deg]; peak
+load-transfer ratio (trailers); settling time [s] of the snaking: the time after which |psi|
+stays below 0.5 deg (0 if it never exceeds it, NaN if it is still above at the end or the episode
+failed); mean speed [m/s]; control effort (speed tasks: mean |a| [m/s^2]; damper: mean c1 [N s/m]).
+
+Table: mean and 95 % confidence half-width (Student t over episodes; rates the same way), in
+markdown (results.md) and CSV (results.csv). Plots: time histories of every controller on the same
+episode (seed ``seed``; psi, phi, speed or c1, wheel loads) and a success map over (v0, d0) per
+controller (reset options on a grid, ``--map-reps`` seeds per cell). ``--video`` records one
+episode per controller with RecordVideo where the env can render (guarded).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import pickle
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import yaml
+
+import trailer_gym  # noqa: F401
+
+from .baselines import DEFAULT_BASELINES, is_baseline, make_baseline
+
+SETTLE_DEG = 0.5
+EVAL_SEED = 20_000  # held out: training uses seeds from 0, the EvalCallback 10000+
+
+
+# ---------------------------------------------------------------------------------------- controllers
+class ModelController:
+    """An SB3 model plus its VecNormalize observation statistics, with the baselines' predict."""
+
+    def __init__(self, path: str | Path, name: str | None = None):
+        from .training import algo_class
+
+        path = Path(path)
+        run = path if path.is_dir() else path.parent
+        if path.is_dir():
+            zips = [path / "best_model.zip", path / "model.zip"]
+            path = next((z for z in zips if z.exists()), None)
+            if path is None:
+                raise FileNotFoundError(f"no best_model.zip or model.zip in {run}")
+        stats = {"best_model.zip": "best_vecnormalize.pkl"}.get(path.name, "vecnormalize.pkl")
+        stats_path = run / stats if (run / stats).exists() else (run / "vecnormalize.pkl")
+        self.config = yaml.safe_load((run / "config.yml").read_text()) if (run / "config.yml").exists() else {}
+        algo = self.config.get("algo")
+        candidates = [algo] if algo else ["ppo", "sac", "td3"]
+        last = None
+        for a in candidates:
+            try:
+                self.model = algo_class(a).load(str(path), device="cpu")
+                break
+            except Exception as exc:  # noqa: BLE001 - try the next algorithm
+                last = exc
+        else:
+            raise RuntimeError(f"cannot load {path}: {last}")
+        self.obs_rms = None
+        if stats_path.exists():
+            with open(stats_path, "rb") as fh:
+                self.vecnorm = pickle.load(fh)
+            self.obs_rms = self.vecnorm if self.vecnorm.norm_obs else None
+        self.name = name or (run.name if path.name in ("best_model.zip", "model.zip") else path.stem)
+
+    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
+        obs = np.asarray(obs, dtype=np.float32)
+        if self.obs_rms is not None:
+            obs = self.obs_rms.normalize_obs(obs).astype(np.float32)
+        return self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
+
+
+def make_controller(spec: str, env, env_id: str):
+    label, _, target = spec.partition("=") if "=" in spec and not spec.startswith("constant:") else ("", "", spec)
+    if is_baseline(target):
+        ctl = make_baseline(target, env, env_id)
+    else:
+        ctl = ModelController(target)
+    if label:
+        ctl.name = label
+    return ctl
+
+
+# ---------------------------------------------------------------------------------------- rollouts
+def reset_members(venv, seeds: list[int], options: list[dict | None] | None = None) -> np.ndarray:
+    """Reset member i of a trailer_gym native vector env with seed i and its own options."""
+    options = options or [None] * venv.num_envs
+    for i, (s, o) in enumerate(zip(seeds, options)):
+        venv._reset_member(i, s, o)
+    venv._needs_reset[:] = False
+    return venv.task.observe().copy()
+
+
+def _true_angles(task) -> tuple[np.ndarray, np.ndarray]:
+    if hasattr(task, "x"):
+        return task.x[:, 0].copy(), task.x[:, 2].copy()
+    return task._obs[:, 0].copy(), task._obs[:, 2].copy()
+
+
+@dataclass
+class Rollout:
+    dt: float
+    returns: np.ndarray
+    failed: np.ndarray
+    causes: list
+    length: np.ndarray
+    hist: dict[str, np.ndarray] = field(default_factory=dict)  # (T, n) each
+
+
+def rollout(env_id: str, controller_spec: str, seeds: list[int], options: list[dict | None] | None = None,
+            env_kwargs: dict | None = None, controller=None) -> tuple[Rollout, Any]:
+    """One episode per member (member i: seeds[i], options[i]); records the histories of all."""
+    n = len(seeds)
+    venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **(env_kwargs or {}))
+    ctl = controller or make_controller(controller_spec, venv, env_id)
+    obs = reset_members(venv, seeds, options)
+    task = venv.task
+    damper = getattr(getattr(task, "config", None), "task", None) == "damper"
+    dt = task.config.control_dt
+    alive = np.ones(n, bool)
+    failed = np.zeros(n, bool)
+    returns = np.zeros(n)
+    length = np.zeros(n, dtype=int)
+    causes = [""] * n
+    hist = {k: [] for k in ("psi", "phi", "speed", "c1", "acceleration", "load_transfer", "load_right", "load_left",
+                            "alive")}
+    state, start = None, np.ones(n, bool)
+    for _ in range(venv.max_episode_steps):
+        action, state = ctl.predict(obs, state=state, episode_start=start, deterministic=True)
+        start = np.zeros(n, bool)
+        obs, r, term, trunc, info = venv.step(np.asarray(action, dtype=np.float32).reshape(n, -1))
+        psi, phi = _true_angles(task)
+        returns += np.where(alive, r, 0.0)
+        length += alive
+        for i in np.flatnonzero(alive & term):
+            causes[i] = info["termination_cause"][i]
+        failed |= alive & term
+        hist["alive"].append(alive.copy())
+        hist["psi"].append(psi)
+        hist["phi"].append(phi)
+        hist["speed"].append(np.asarray(info["speed"], float))
+        hist["acceleration"].append(np.asarray(info.get("acceleration", np.zeros(n)), float))
+        hist["c1"].append(np.asarray(info.get("c1", np.full(n, np.nan)), float))
+        hist["load_transfer"].append(np.asarray(info.get("load_transfer", np.full(n, np.nan)), float))
+        loads = getattr(task, "loads", None)
+        hist["load_right"].append(loads[:, 0].copy() if loads is not None else np.full(n, np.nan))
+        hist["load_left"].append(loads[:, 1].copy() if loads is not None else np.full(n, np.nan))
+        alive &= ~(term | trunc)
+        if not alive.any():
+            break
+    venv.close()
+    out = Rollout(dt, returns, failed, causes, length, {k: np.array(v) for k, v in hist.items()})
+    out.damper = damper
+    return out, ctl
+
+
+def episode_metrics(ro: Rollout) -> dict[str, np.ndarray]:
+    h = ro.hist
+    alive = h["alive"]
+    mask = lambda a: np.where(alive, a, np.nan)  # noqa: E731
+    psi_deg, phi_deg = np.degrees(np.abs(mask(h["psi"]))), np.degrees(np.abs(mask(h["phi"])))
+    T, n = alive.shape
+    settle = np.full(n, np.nan)
+    for i in range(n):
+        if ro.failed[i]:
+            continue
+        above = np.flatnonzero(psi_deg[: ro.length[i], i] >= SETTLE_DEG)
+        if above.size == 0:
+            settle[i] = 0.0
+        elif above[-1] < ro.length[i] - 1:
+            settle[i] = (above[-1] + 1) * ro.dt
+    rolled = np.array([c in ("rolled_over", "tipped_over") for c in ro.causes])
+    effort = np.nanmean(mask(h["c1"]), axis=0) if ro.damper else np.nanmean(np.abs(mask(h["acceleration"])), axis=0)
+    return {"return": ro.returns, "failure_rate": ro.failed.astype(float), "rollover_rate": rolled.astype(float),
+            "peak_roll_deg": np.nanmax(phi_deg, axis=0), "peak_yaw_deg": np.nanmax(psi_deg, axis=0),
+            "peak_ltr": np.nanmax(mask(h["load_transfer"]), axis=0) if np.isfinite(h["load_transfer"]).any()
+            else np.full(n, np.nan),
+            "settling_time_s": settle, "settled_rate": np.isfinite(settle).astype(float),
+            "mean_speed": np.nanmean(mask(h["speed"]), axis=0), "effort": effort}
+
+
+def mean_ci(values: np.ndarray) -> tuple[float, float, int]:
+    from scipy import stats
+
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return math.nan, math.nan, 0
+    if v.size == 1:
+        return float(v[0]), math.nan, 1
+    half = float(stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / math.sqrt(v.size))
+    return float(v.mean()), half, int(v.size)
+
+
+COLUMNS = ["return", "failure_rate", "rollover_rate", "peak_roll_deg", "peak_yaw_deg", "peak_ltr", "settling_time_s",
+           "settled_rate", "mean_speed", "effort"]
+
+
+def write_table(rows: dict[str, dict[str, np.ndarray]], out: Path, title: str, effort_unit: str) -> str:
+    out.mkdir(parents=True, exist_ok=True)
+    stats_rows = {name: {c: mean_ci(m[c]) for c in COLUMNS} for name, m in rows.items()}
+    with open(out / "results.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["controller"] + [x for c in COLUMNS for x in (c, f"{c}_ci95", f"{c}_n")])
+        for name, s in stats_rows.items():
+            w.writerow([name] + [x for c in COLUMNS for x in s[c]])
+    header = ["controller", "return", "failure %", "roll/tip-over %", "peak roll deg", "peak yaw deg", "peak LTR",
+              "settling s", "settled %", "mean speed m/s", f"effort {effort_unit}"]
+    pct = {"failure_rate", "rollover_rate", "settled_rate"}
+
+    def fmt(c, m, h):
+        k = 100.0 if c in pct else 1.0
+        if not math.isfinite(m):
+            return "n/a"
+        return f"{m * k:.3g} ± {h * k:.2g}" if math.isfinite(h) else f"{m * k:.3g}"
+
+    lines = [f"### {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for name, s in stats_rows.items():
+        lines.append("| " + " | ".join([name] + [fmt(c, *s[c][:2]) for c in COLUMNS]) + " |")
+    lines += ["", "mean ± 95 % confidence half-width (Student t over episodes); settling time over the settled "
+              f"episodes only (|psi| < {SETTLE_DEG} deg for the rest of the episode)."]
+    text = "\n".join(lines) + "\n"
+    (out / "results.md").write_text(text)
+    return text
+
+
+# ---------------------------------------------------------------------------------------- plots
+def plot_histories(histories: dict[str, Rollout], out: Path, member: int = 0, title: str = "") -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    first = next(iter(histories.values()))
+    damper = first.damper
+    has_loads = np.isfinite(first.hist["load_right"]).any()
+    panels = ["psi", "phi", "c1" if damper else "speed"] + (["loads"] if has_loads else [])
+    fig, axes = plt.subplots(len(panels), 1, figsize=(8, 2.2 * len(panels)), sharex=True)
+    for name, ro in histories.items():
+        h = ro.hist
+        L = max(1, int(ro.length[member]))
+        t = np.arange(1, L + 1) * ro.dt
+        for ax, p in zip(axes, panels):
+            if p in ("psi", "phi"):
+                ax.plot(t, np.degrees(h[p][:L, member]), label=name)
+            elif p == "loads":
+                line, = ax.plot(t, h["load_right"][:L, member] / 1000, label=f"{name} right")
+                ax.plot(t, h["load_left"][:L, member] / 1000, "--", color=line.get_color(), label=f"{name} left")
+            else:
+                ax.plot(t, h[p][:L, member], label=name)
+    labels = {"psi": "yaw psi [deg]", "phi": "roll phi [deg]", "speed": "speed v [m/s]", "c1": "damper c1 [N s/m]",
+              "loads": "wheel loads [kN]"}
+    for ax, p in zip(axes, panels):
+        ax.set_ylabel(labels[p])
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, ncol=2)
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    path = out / "time_histories.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def map_grid(env_id: str, nv: int, nd: int) -> tuple[np.ndarray, np.ndarray]:
+    if "Suitcase" in env_id:
+        return np.linspace(1.0, 2.0, nv), np.linspace(0.005, 0.04, nd)
+    if "Damper" in env_id:
+        return np.linspace(12.0, 26.0, nv), np.linspace(0.05, 0.25, nd)
+    return np.linspace(15.0, 27.0, nv), np.linspace(0.05, 0.25, nd)
+
+
+def success_maps(env_id: str, specs: list[str], controllers: dict, out: Path, nv: int, nd: int, reps: int, seed: int,
+                 env_kwargs: dict | None = None) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    v_grid, d_grid = map_grid(env_id, nv, nd)
+    cells = [(v, d) for v in v_grid for d in d_grid]
+    seeds, options = [], []
+    for c, (v, d) in enumerate(cells):
+        for r in range(reps):
+            seeds.append(seed + 1000 + r)  # the same seeds (load height, side, distance) in every cell
+            options.append({"v0": float(v), "v_des": float(v), "d0": float(d)})
+    fig, axes = plt.subplots(1, len(specs), figsize=(3.2 * len(specs), 3.0), squeeze=False)
+    for ax, spec in zip(axes[0], specs):
+        ctl = controllers[spec]
+        ro, _ = rollout(env_id, spec, seeds, options, env_kwargs, controller=_rebind(ctl, spec, env_id, len(seeds),
+                                                                                    env_kwargs))
+        ok = (~ro.failed).reshape(len(cells), reps).mean(axis=1).reshape(nv, nd)
+        im = ax.imshow(ok.T, origin="lower", aspect="auto", vmin=0, vmax=1, cmap="RdYlGn",
+                       extent=[v_grid[0], v_grid[-1], d_grid[0] * 100, d_grid[-1] * 100])
+        ax.set_title(getattr(ctl, "name", spec), fontsize=8)
+        ax.set_xlabel("v0 [m/s]")
+        ax.set_ylabel("d0 [cm]")
+    fig.colorbar(im, ax=axes[0].tolist(), label="success rate")
+    path = out / "success_map.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _rebind(ctl, spec, env_id, n, env_kwargs):
+    """Baselines are bound to a task: return None so that rollout builds one on its own env."""
+    return ctl if isinstance(ctl, ModelController) else None
+
+
+def record_videos(env_id: str, controllers: dict, out: Path, seed: int, env_kwargs: dict | None = None) -> None:
+    try:
+        from gymnasium.wrappers import RecordVideo
+
+        for spec, ctl in controllers.items():
+            env = RecordVideo(gym.make(env_id, render_mode="rgb_array", **(env_kwargs or {})), str(out / "videos"),
+                              name_prefix=getattr(ctl, "name", spec).replace("/", "_").replace(" ", "_"),
+                              episode_trigger=lambda e: True)
+            c = ctl if isinstance(ctl, ModelController) else make_controller(spec, env, env_id)
+            obs, _ = env.reset(seed=seed)
+            state, done = None, False
+            while not done:
+                a, state = c.predict(obs, state)
+                obs, _, term, trunc, _ = env.step(a)
+                done = term or trunc
+            env.close()
+    except Exception as exc:  # noqa: BLE001 - rendering is optional (pygame/moviepy, a renderer)
+        print(f"video skipped: {type(exc).__name__}: {exc}", file=sys.stderr)
+
+
+# ---------------------------------------------------------------------------------------- main
+def evaluate(env_id: str, specs: list[str], episodes: int = 32, seed: int = EVAL_SEED, out: str | Path | None = None,
+             env_kwargs: dict | None = None, plots: bool = True, success_map: bool = True, map_shape=(5, 4),
+             map_reps: int = 2, video: bool = False, quiet: bool = False) -> str:
+    from .training import canonical_id
+
+    env_id = canonical_id(env_id)
+    specs = list(specs) or DEFAULT_BASELINES[env_id]
+    out = Path(out or Path("runs") / "eval" / env_id.split("/")[-1])
+    out.mkdir(parents=True, exist_ok=True)
+    seeds = list(range(seed, seed + episodes))
+    rows, histories, controllers = {}, {}, {}
+    for spec in specs:
+        ro, ctl = rollout(env_id, spec, seeds, env_kwargs=env_kwargs)
+        name = getattr(ctl, "name", spec)
+        if name in rows:
+            name = f"{name} ({spec})"
+        rows[name] = episode_metrics(ro)
+        histories[name] = ro
+        controllers[spec] = ctl
+    effort_unit = "c1 N s/m" if next(iter(histories.values())).damper else "|a| m/s^2"
+    title = f"{env_id}: {episodes} episodes, seeds {seed}..{seed + episodes - 1}"
+    text = write_table(rows, out, title, effort_unit)
+    if plots:
+        plot_histories(histories, out, 0, f"{env_id}, seed {seed}")
+        if success_map:
+            success_maps(env_id, specs, controllers, out, map_shape[0], map_shape[1], map_reps, seed, env_kwargs)
+    if video:
+        record_videos(env_id, controllers, out, seed, env_kwargs)
+    if not quiet:
+        print(text)
+        print(f"written to {out}/ (results.md, results.csv" + (", time_histories.png, success_map.png)" if plots else ")"))
+    return text
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(description="Evaluate models and baselines on the same held-out episodes.")
+    p.add_argument("--env", default="trailer_gym/TrailerSpeed-v0")
+    p.add_argument("--model", nargs="*", default=[], metavar="PATH|BASELINE|LABEL=PATH",
+                   help="run folders, model .zip files or baseline names (default: the env's baselines)")
+    p.add_argument("--episodes", type=int, default=32)
+    p.add_argument("--seed", type=int, default=EVAL_SEED)
+    p.add_argument("--out", default=None, help="output folder (default runs/eval/<env>)")
+    p.add_argument("--env-kwargs", default=None, help="YAML dict of env arguments, e.g. '{obs_mode: sensors}'")
+    p.add_argument("--no-plots", action="store_true")
+    p.add_argument("--no-map", action="store_true", help="skip the (v0, d0) success map")
+    p.add_argument("--map-grid", default="5x4", help="v0 x d0 cells of the success map")
+    p.add_argument("--map-reps", type=int, default=2, help="seeds per success-map cell")
+    p.add_argument("--video", action="store_true", help="record one episode per controller (needs a renderer)")
+    return p
+
+
+def main(argv: list[str] | None = None) -> str:
+    args = build_parser().parse_args(argv)
+    nv, nd = (int(x) for x in args.map_grid.lower().split("x"))
+    return evaluate(args.env, args.model, args.episodes, args.seed, args.out,
+                    yaml.safe_load(args.env_kwargs) if args.env_kwargs else None, not args.no_plots, not args.no_map,
+                    (nv, nd), args.map_reps, args.video)
