@@ -42,10 +42,33 @@ def reject_unknown(kwargs: dict[str, Any], allowed: set[str], env_id: str) -> No
         raise TypeError(f"{env_id}: unknown argument(s) {unknown}; allowed: {sorted(allowed)}")
 
 
+def build_config(cls, env_id: str, defaults: dict[str, Any], kwargs: dict[str, Any], fixed: set[str] = frozenset()):
+    """A task config from gym.make keyword arguments: unknown names are an error; ranges may be
+    given as (low, high) tuples or a single number."""
+    from .trailer_task import Range
+
+    reject_unknown(kwargs, cls.field_names() - set(fixed), env_id)
+    template = cls(**defaults)
+    values = dict(kwargs)
+    for key, value in kwargs.items():
+        if isinstance(getattr(template, key), Range) and not isinstance(value, Range):
+            low, high = (value, value) if isinstance(value, (int, float)) else value
+            values[key] = Range(float(low), float(high))
+    return cls(**{**defaults, **values})
+
+
 class TaskEnv(gym.Env):
-    """Single environment: a task with one member. Subclasses set ``task`` in __init__."""
+    """Single environment: a task with one member; subclasses call ``_setup`` in __init__."""
 
     task: Any
+
+    def _setup(self, config: Any, task: Any, render_mode: str | None) -> None:
+        self.config, self.task = config, task
+        self.observation_space, self.action_space = task.observation_space, task.action_space
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_fps": round(1 / config.control_dt)}
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)

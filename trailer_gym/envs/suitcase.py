@@ -15,7 +15,7 @@ from gymnasium.vector import AutoresetMode
 from ..suitcase import spatial as S
 from ..suitcase.params import SuitcaseParams
 from ..suitcase.simulation import NO_OBSTACLE, SuitcaseObstacle, suitcase_initial_state
-from .base import TaskEnv, TaskVectorEnv, reject_unknown
+from .base import TaskEnv, TaskVectorEnv, build_config
 from .trailer_task import OBS_BOUND, Range
 
 REWARD_TERMS = ("progress", "roll", "yaw_rate", "effort", "termination")
@@ -215,12 +215,7 @@ class SuitcaseTask:
 
 
 def _config(kwargs: dict[str, Any]) -> SuitcaseTaskConfig:
-    reject_unknown(kwargs, SuitcaseTaskConfig.field_names(), "SuitcaseSpeed-v0")
-    for key, value in list(kwargs.items()):
-        if isinstance(getattr(SuitcaseTaskConfig(), key), Range) and not isinstance(value, Range):
-            low, high = (value, value) if isinstance(value, (int, float)) else value
-            kwargs[key] = Range(float(low), float(high))
-    return SuitcaseTaskConfig(**kwargs)
+    return build_config(SuitcaseTaskConfig, "SuitcaseSpeed-v0", {}, kwargs)
 
 
 class SuitcaseSpeedEnv(TaskEnv):
@@ -282,13 +277,8 @@ class SuitcaseSpeedEnv(TaskEnv):
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 20}
 
     def __init__(self, render_mode: str | None = None, **kwargs):
-        self.config = _config(kwargs)
-        self.task = SuitcaseTask(self.config, 1)
-        self.observation_space, self.action_space = self.task.observation_space, self.task.action_space
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
-        self.render_mode = render_mode
-        self.metadata = {**self.metadata, "render_fps": round(1 / self.config.control_dt)}
+        config = _config(kwargs)
+        self._setup(config, SuitcaseTask(config, 1), render_mode)
 
 
 class SuitcaseSpeedVectorEnv(TaskVectorEnv):

@@ -6,7 +6,7 @@ from typing import Any
 
 from gymnasium.vector import AutoresetMode
 
-from .base import TaskEnv, TaskVectorEnv, reject_unknown
+from .base import TaskEnv, TaskVectorEnv, build_config
 from .trailer_task import EPISODE_STEPS, Range, TrailerTask, TrailerTaskConfig
 
 _SPEED_DEFAULTS: dict[str, Any] = {"task": "speed"}
@@ -15,13 +15,7 @@ _DAMPER_DEFAULTS: dict[str, Any] = {"task": "damper", "desired_speed": Range(12.
 
 
 def _config(env_id: str, defaults: dict[str, Any], kwargs: dict[str, Any]) -> TrailerTaskConfig:
-    allowed = TrailerTaskConfig.field_names() - {"task"}
-    reject_unknown(kwargs, allowed, env_id)
-    for key, value in list(kwargs.items()):  # accept (low, high) tuples for ranges
-        if isinstance(getattr(TrailerTaskConfig(), key), Range) and not isinstance(value, Range):
-            low, high = (value, value) if isinstance(value, (int, float)) else value
-            kwargs[key] = Range(float(low), float(high))
-    return TrailerTaskConfig(**{**defaults, **kwargs})
+    return build_config(TrailerTaskConfig, env_id, defaults, kwargs, fixed={"task"})
 
 
 class TrailerSpeedEnv(TaskEnv):
@@ -108,13 +102,8 @@ class TrailerSpeedEnv(TaskEnv):
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 20}
 
     def __init__(self, render_mode: str | None = None, **kwargs):
-        self.config = _config("TrailerSpeed-v0", _SPEED_DEFAULTS, kwargs)
-        self.task = TrailerTask(self.config, 1)
-        self.observation_space, self.action_space = self.task.observation_space, self.task.action_space
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
-        self.render_mode = render_mode
-        self.metadata = {**self.metadata, "render_fps": round(1 / self.config.control_dt)}
+        config = _config("TrailerSpeed-v0", _SPEED_DEFAULTS, kwargs)
+        self._setup(config, TrailerTask(config, 1), render_mode)
 
 
 class TrailerHitchDamperEnv(TaskEnv):
@@ -163,15 +152,10 @@ class TrailerHitchDamperEnv(TaskEnv):
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 20}
 
     def __init__(self, render_mode: str | None = None, **kwargs):
-        self.config = _config("TrailerHitchDamper-v0", _DAMPER_DEFAULTS, kwargs)
-        if self.config.vehicle.rigid_hitch:
+        config = _config("TrailerHitchDamper-v0", _DAMPER_DEFAULTS, kwargs)
+        if config.vehicle.rigid_hitch:
             raise ValueError("TrailerHitchDamper-v0 needs a compliant hitch (vehicle.k1 finite)")
-        self.task = TrailerTask(self.config, 1)
-        self.observation_space, self.action_space = self.task.observation_space, self.task.action_space
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
-        self.render_mode = render_mode
-        self.metadata = {**self.metadata, "render_fps": round(1 / self.config.control_dt)}
+        self._setup(config, TrailerTask(config, 1), render_mode)
 
 
 class _TrailerVectorEnv(TaskVectorEnv):
