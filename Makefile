@@ -13,7 +13,10 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e ".[dev,train]"
 	touch $(STAMP)
 
-demo: $(STAMP)  ## main job: the paper's stability analysis and simulations as figures in docs/figures
+demo: $(STAMP)  ## main job: train PPO on TrailerSpeed-v0, evaluate it against the baselines -> runs/demo/
+	$(PY) train.py --demo
+
+figures: $(STAMP)  ## the paper's stability analysis and simulations as figures in docs/figures
 	$(PY) -m trailer_gym.figures --out docs/figures
 
 test: $(STAMP)
@@ -24,6 +27,9 @@ test-fast: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) bench/bench_trailer.py
+	$(PY) bench/bench_suitcase.py
+	$(PY) bench/bench_envs.py
+	$(PY) bench/bench_training.py
 
 regenerate: $(STAMP)  ## rewrite the generated equations of motion
 	$(PY) -m trailer_gym.derivation

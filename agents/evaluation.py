@@ -11,7 +11,8 @@ failed); mean speed [m/s]; control effort (speed tasks: mean |a| [m/s^2]; damper
 Table: mean and 95 % confidence half-width (Student t over episodes; rates the same way), in
 markdown (results.md) and CSV (results.csv). Plots: time histories of every controller on the same
 episode (seed ``seed``; psi, phi, speed or c1, wheel loads) and a success map over (v0, d0) per
-controller (reset options on a grid, ``--map-reps`` seeds per cell). ``--video`` records one
+controller (reset options on a grid, ``--map-reps`` seeds per cell; success = no failure and no
+sustained snaking, |psi| < 3 deg over the last 5 s). ``--video`` records one
 episode per controller with RecordVideo where the env can render (guarded).
 """
 
@@ -295,12 +296,12 @@ def success_maps(env_id: str, specs: list[str], controllers: dict, out: Path, nv
         for r in range(reps):
             seeds.append(seed + 1000 + r)  # the same seeds (load height, side, distance) in every cell
             options.append({"v0": float(v), "v_des": float(v), "d0": float(d)})
-    fig, axes = plt.subplots(1, len(specs), figsize=(3.2 * len(specs), 3.0), squeeze=False)
+    fig, axes = plt.subplots(1, len(specs), figsize=(3.4 * len(specs), 3.2), squeeze=False, layout="constrained")
     for ax, spec in zip(axes[0], specs):
         ctl = controllers[spec]
         ro, _ = rollout(env_id, spec, seeds, options, env_kwargs, controller=_rebind(ctl, spec, env_id, len(seeds),
                                                                                     env_kwargs))
-        ok = (~ro.failed).reshape(len(cells), reps).mean(axis=1).reshape(nv, nd)
+        ok = (~ro.failed & ~still_snaking(ro)).reshape(len(cells), reps).mean(axis=1).reshape(nv, nd)
         im = ax.imshow(ok.T, origin="lower", aspect="auto", vmin=0, vmax=1, cmap="RdYlGn",
                        extent=[v_grid[0], v_grid[-1], d_grid[0] * 100, d_grid[-1] * 100])
         ax.set_title(getattr(ctl, "name", spec), fontsize=8)
@@ -311,6 +312,16 @@ def success_maps(env_id: str, specs: list[str], controllers: dict, out: Path, nv
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def still_snaking(ro: Rollout, window_s: float = 5.0, limit_deg: float = 3.0) -> np.ndarray:
+    """|psi| above ``limit_deg`` in the last ``window_s`` of an episode (bench/benchmark_difficulty.py)."""
+    w = int(round(window_s / ro.dt))
+    out = np.zeros(len(ro.failed), bool)
+    for i, L in enumerate(ro.length):
+        seg = ro.hist["psi"][max(0, L - w):L, i]
+        out[i] = seg.size > 0 and np.degrees(np.abs(seg)).max() > limit_deg
+    return out
 
 
 def _rebind(ctl, spec, env_id, n, env_kwargs):

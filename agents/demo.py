@@ -1,0 +1,50 @@
+"""End-to-end demo: train PPO briefly on TrailerSpeed-v0, evaluate it against the baselines.
+
+    python train.py --demo                  # or: python -m agents.demo
+    python train.py --demo --timesteps 40000 --episodes 32 --out runs/demo
+
+Trains PPO (agents/hyperparams/ppo.yml, native vector env, 8 members) for ``--timesteps`` steps
+(default 150 000: under a minute at ~4000 steps/s on 2 cores), then runs the trained model (best of the fixed-seed
+EvalCallback) and the baselines ("none": hold the speed, "brake": brake to 6 m/s at the first
+yaw-rate oscillation) on the same held-out episodes; prints the table and writes results.md,
+results.csv, time_histories.png and success_map.png into ``<out>/eval``. A small budget: the
+agent is expected to be still far from the braking rule; the point is the pipeline.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from .baselines import DEFAULT_BASELINES
+from .evaluation import EVAL_SEED, evaluate
+from .training import DEFAULT_ENV, canonical_id, train
+
+
+def main(argv: list[str] | None = None) -> str:
+    p = argparse.ArgumentParser(description="train PPO briefly, evaluate against the baselines")
+    p.add_argument("--env", default=DEFAULT_ENV)
+    p.add_argument("--algo", default="ppo", choices=["ppo", "sac", "td3"])
+    p.add_argument("--timesteps", type=int, default=150_000)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--episodes", type=int, default=32)
+    p.add_argument("--out", default="runs/demo")
+    p.add_argument("--no-progress-bar", action="store_true")
+    args = p.parse_args(argv)
+    env_id = canonical_id(args.env)
+    out = Path(args.out)
+    t0 = time.time()
+    run = train(env_id, args.algo, timesteps=args.timesteps, seed=args.seed, vec="native", run_dir=out / "train",
+                progress_bar=not args.no_progress_bar, eval_freq=10_000, eval_episodes=8,
+                checkpoint_freq=max(10_000, args.timesteps // 2), command=f"agents.demo {' '.join(argv or [])}")
+    t_train = time.time() - t0
+    print(f"trained {args.algo} for {args.timesteps} steps in {t_train:.0f} s ({args.timesteps / t_train:.0f} steps/s): {run}")
+    text = evaluate(env_id, [f"{args.algo}={run}", *DEFAULT_BASELINES[env_id]], episodes=args.episodes,
+                    seed=EVAL_SEED, out=out / "eval")
+    print(f"demo done in {time.time() - t0:.0f} s")
+    return text
+
+
+if __name__ == "__main__":
+    main()
