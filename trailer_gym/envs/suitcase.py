@@ -19,6 +19,7 @@ from .base import TaskEnv, TaskVectorEnv, build_config
 from .trailer_task import OBS_BOUND, Range
 
 REWARD_TERMS = ("progress", "roll", "yaw_rate", "effort", "termination")
+_REWARD_KEYS = tuple(f"reward_{t}" for t in REWARD_TERMS)
 EPISODE_STEPS = 400  # 20 s at 20 Hz
 MAX_EVENTS = 256  # per member and control step
 
@@ -77,14 +78,36 @@ class SuitcaseTaskConfig:
 
 
 @numba.njit(cache=True)
-def _advance_batch(Y, modes, times, dt, n_steps, accel, P, O, events, n_events, status, active):
+def _advance_serial(Y, modes, times, dt, n_steps, accel, P, O, events, n_events, status, active):
+    stats = np.zeros(1, dtype=np.int64)  # painleve count (not used here)
     for j in range(Y.shape[0]):
         n_events[j] = 0
         if not active[j]:
             continue
-        y, mode, t, ne, st = S.advance(Y[j].copy(), modes[j], times[j], dt, n_steps, accel[j], 0.0, P, O[j],
-                                       events[j], 0, np.zeros(1, dtype=np.int64))
-        Y[j], modes[j], times[j], n_events[j], status[j] = y, mode, t, ne, st
+        mode, t, ne, st = S._advance_inplace(Y[j], modes[j], times[j], dt, n_steps, accel[j], 0.0, P, O[j],
+                                             events[j], 0, stats)
+        modes[j], times[j], n_events[j], status[j] = mode, t, ne, st
+
+
+@numba.njit(cache=True, parallel=True)
+def _advance_parallel(Y, modes, times, dt, n_steps, accel, P, O, events, n_events, status, active):
+    for j in numba.prange(Y.shape[0]):
+        n_events[j] = 0
+        if active[j]:
+            stats = np.zeros(1, dtype=np.int64)
+            mode, t, ne, st = S._advance_inplace(Y[j], modes[j], times[j], dt, n_steps, accel[j], 0.0, P, O[j],
+                                                 events[j], 0, stats)
+            modes[j], times[j], n_events[j], status[j] = mode, t, ne, st
+
+
+PARALLEL_MIN_MEMBERS = 32  # members are independent: both variants give the same numbers
+
+
+def _advance_batch(Y, modes, times, dt, n_steps, accel, P, O, events, n_events, status, active):
+    if Y.shape[0] >= PARALLEL_MIN_MEMBERS and numba.get_num_threads() > 1:
+        _advance_parallel(Y, modes, times, dt, n_steps, accel, P, O, events, n_events, status, active)
+    else:
+        _advance_serial(Y, modes, times, dt, n_steps, accel, P, O, events, n_events, status, active)
 
 
 @numba.njit(cache=True)
@@ -118,9 +141,15 @@ class SuitcaseTask:
         self._events = np.zeros((n, MAX_EVENTS, 3))
         self._n_events = np.zeros(n, dtype=np.int64)
         self._obs = np.zeros((n, 8))
+        self._terms = np.zeros((n, len(REWARD_TERMS)))
+        self._reward = np.zeros(n)
+        self._impacts = np.zeros(n, dtype=np.int64)
+        self._failed = np.zeros(n, dtype=bool)
+        self._d0 = np.zeros(n)
         self.episode = [dict() for _ in range(n)]
         names = self.OBS_FULL if config.obs_mode == "full" else self.OBS_SENSORS
         self.obs_names = names
+        self._scales = np.array([self.SCALES[k] for k in names])
         self.observation_space = gym.spaces.Box(-OBS_BOUND, OBS_BOUND, shape=(len(names),), dtype=np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
         self._refresh()
@@ -133,8 +162,8 @@ class SuitcaseTask:
         cols = {"psi": o[:, 0], "theta": o[:, 1] - self.config.vehicle.pitch0, "phi": o[:, 2], "omega_x": o[:, 3],
                 "omega_y": o[:, 4], "omega_z": o[:, 5], "v": self.Y[:, 8], "v_des": self.v_des,
                 "right_down": (self.modes & 1).astype(float), "left_down": ((self.modes >> 1) & 1).astype(float)}
-        obs = np.stack([cols[k] / self.SCALES[k] for k in self.obs_names], axis=1).astype(np.float32)
-        return np.clip(np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0), -OBS_BOUND, OBS_BOUND)
+        obs = np.stack([cols[k] for k in self.obs_names], axis=1) / self._scales
+        return np.clip(np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0), -OBS_BOUND, OBS_BOUND).astype(np.float32)
 
     def reset_member(self, i: int, rng: np.random.Generator, options: dict | None) -> None:
         cfg = self.config
@@ -158,6 +187,7 @@ class SuitcaseTask:
         self.accel[i] = 0.0
         self.status[i] = S.OK
         self.episode[i] = {"v0": v0, "v_des": v_des, "d0": d0, "side": side, "distance": distance}
+        self._d0[i] = d0
         self._refresh()
 
     def member_info(self, i: int) -> dict:
@@ -184,34 +214,32 @@ class SuitcaseTask:
             self.Y[bad] = np.nan_to_num(self.Y[bad], nan=0.0, posinf=0.0, neginf=0.0)
             self.Y[bad, 0] = 1.0
         self._refresh()
-        o = self._obs
-        impacts = np.array([int(np.sum(self._events[j, :self._n_events[j], 1] == S.IMPACT)) for j in range(self.n)])
-        terms = {
-            "progress": cfg.w_progress * self.Y[:, 8] / self.v_des,
-            "roll": np.where(failed, 0.0, -cfg.w_roll * (o[:, 2] / cfg.roll_ref) ** 2),
-            "yaw_rate": np.where(failed, 0.0, -cfg.w_yaw_rate * (o[:, 5] / cfg.yaw_rate_ref) ** 2),
-            "effort": -cfg.w_effort * (self.accel / cfg.max_brake) ** 2,
-            "termination": np.where(failed, -cfg.termination_penalty, 0.0),
-        }
-        reward = np.zeros(self.n)
-        for key in REWARD_TERMS:
-            terms[key] = np.where(active, np.nan_to_num(terms[key], nan=0.0, neginf=0.0), 0.0)
-            reward = reward + terms[key]
-        causes = np.array(["" if not f else ("tipped_over" if s == S.OVERTURNED else S.STATUS_NAMES[s])
-                           for f, s in zip(failed, self.status)], dtype=object)
-        infos = {f"reward_{k}": terms[k] for k in REWARD_TERMS}
-        infos.update(termination_cause=causes, speed=self.Y[:, 8].copy(), v_des=self.v_des.copy(),
-                     obstacle_d0=np.array([ep.get("d0", 0.0) for ep in self.episode]), impacts=impacts,
-                     acceleration=self.accel.copy())
-        self._infos = infos
-        return reward, failed.copy()
+        k = np.array([cfg.w_progress, cfg.w_roll, cfg.roll_ref, cfg.w_yaw_rate, cfg.yaw_rate_ref, cfg.w_effort,
+                      cfg.max_brake, cfg.termination_penalty])
+        _rewards(self.Y, self._obs, self.accel, self.v_des, failed, active, self._events, self._n_events, k,
+                 self._terms, self._reward, self._impacts)
+        self._failed = failed
+        return self._reward.copy(), failed.copy()
+
+    def _cause(self, i: int) -> str:
+        if not self._failed[i]:
+            return ""
+        return "tipped_over" if self.status[i] == S.OVERTURNED else S.STATUS_NAMES[self.status[i]]
 
     def step_infos(self) -> dict[str, np.ndarray]:
-        return self._infos
+        infos = {name: self._terms[:, t].copy() for t, name in enumerate(_REWARD_KEYS)}
+        infos.update(termination_cause=np.array([self._cause(i) for i in range(self.n)], dtype=object),
+                     speed=self.Y[:, 8].copy(), v_des=self.v_des.copy(), obstacle_d0=self._d0.copy(),
+                     impacts=self._impacts.copy(), acceleration=self.accel.copy())
+        return infos
 
     def step_info(self, i: int) -> dict:
-        return {key: value[i].item() if isinstance(value[i], np.generic) else value[i]
-                for key, value in self._infos.items()}
+        terms = self._terms[i].tolist()
+        info = {name: terms[t] for t, name in enumerate(_REWARD_KEYS)}
+        info.update(termination_cause=self._cause(i), speed=float(self.Y[i, 8]), v_des=float(self.v_des[i]),
+                    obstacle_d0=float(self._d0[i]), impacts=int(self._impacts[i]), acceleration=float(self.accel[i]))
+        return info
+
 
 
 def _config(kwargs: dict[str, Any]) -> SuitcaseTaskConfig:
@@ -294,3 +322,32 @@ class SuitcaseSpeedVectorEnv(TaskVectorEnv):
         self.task = SuitcaseTask(self.config, num_envs)
         self._setup(num_envs, max_episode_steps or EPISODE_STEPS, autoreset_mode)
         self.render_mode = None
+
+
+@numba.njit(cache=True)
+def _rewards(Y, obs, accel, v_des, failed, active, events, n_events, k, terms, reward, impacts):
+    """Reward terms (REWARD_TERMS order), their sum and the impacts of the last step, per member."""
+    w_prog, w_roll, roll_ref, w_yaw, yaw_ref, w_eff, max_brake, penalty = k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7]
+    for j in range(Y.shape[0]):
+        for t in range(terms.shape[1]):
+            terms[j, t] = 0.0
+        reward[j] = 0.0
+        impacts[j] = 0
+        if not active[j]:
+            continue
+        for e in range(n_events[j]):
+            if events[j, e, 1] == S.IMPACT:
+                impacts[j] += 1
+        terms[j, 0] = w_prog * Y[j, 8] / v_des[j]
+        if failed[j]:
+            terms[j, 4] = -penalty
+        else:
+            terms[j, 1] = -w_roll * (obs[j, 2] / roll_ref) ** 2
+            terms[j, 2] = -w_yaw * (obs[j, 5] / yaw_ref) ** 2
+        terms[j, 3] = -w_eff * (accel[j] / max_brake) ** 2
+        total = 0.0
+        for t in range(terms.shape[1]):
+            if not math.isfinite(terms[j, t]):
+                terms[j, t] = 0.0
+            total += terms[j, t]
+        reward[j] = total

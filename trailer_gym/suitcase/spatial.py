@@ -163,17 +163,20 @@ def _inv3(A):
 
 
 @_jit
+def _tensor_entry(R, T_body, i, j):
+    s = 0.0
+    for k in range(3):
+        for n in range(3):
+            s += R[3 * i + k] * T_body[3 * k + n] * R[3 * j + n]
+    return s
+
+
+@_jit
 def _world_tensor(R, T_body):
     """R T R^T for a body-axes tensor T (row-major)."""
-    out = np.empty(9)
-    for i in range(3):
-        for j in range(3):
-            s = 0.0
-            for k in range(3):
-                for n in range(3):
-                    s += R[3 * i + k] * T_body[3 * k + n] * R[3 * j + n]
-            out[3 * i + j] = s
-    return (out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7], out[8])
+    return (_tensor_entry(R, T_body, 0, 0), _tensor_entry(R, T_body, 0, 1), _tensor_entry(R, T_body, 0, 2),
+            _tensor_entry(R, T_body, 1, 0), _tensor_entry(R, T_body, 1, 1), _tensor_entry(R, T_body, 1, 2),
+            _tensor_entry(R, T_body, 2, 0), _tensor_entry(R, T_body, 2, 1), _tensor_entry(R, T_body, 2, 2))
 
 
 @_jit
@@ -191,11 +194,20 @@ def _axle_direction(R, omega):
 
 
 @_jit
+def _wheel_geometry(y, k, rho, omega, vA, p, obstacle):
+    vel = _add(vA, _cross(omega, rho))
+    x = y[7] + rho[0]
+    dz, slope, curv = profile(x, k, obstacle)
+    d = (-slope, 0.0, 1.0)
+    return p[_H] + rho[2] - dz, _dot(d, vel), d, curv * vel[0] * vel[0], x
+
+
+@_jit
 def _geometry(y, p, obstacle):
-    """Positions, velocities and road data of both wheels for state y.
+    """Positions, velocities and road data of both wheels for state y (tuples, no allocation).
 
     Returns (R, rho (R, L, O, C), wheel heights g, their rates gd, road normals d, curvature terms
-    dz'' X_dot^2, ground X of the wheels).
+    dz'' X_dot^2, ground X of the wheels); the per-wheel entries are (right, left) pairs.
     """
     q = (y[0], y[1], y[2], y[3])
     omega = (y[4], y[5], y[6])
@@ -203,94 +215,113 @@ def _geometry(y, p, obstacle):
     pR, pL, pO, pC = _body_points(p)
     rhoR, rhoL, rhoO, rhoC = _matvec(R, pR), _matvec(R, pL), _matvec(R, pO), _matvec(R, pC)
     vA = (y[8], y[10], 0.0)
-    out_g = np.empty(2)
-    out_gd = np.empty(2)
-    out_d = np.empty((2, 3))
-    out_curv = np.empty(2)
-    out_x = np.empty(2)
-    for k in range(2):
-        rho = rhoR if k == 0 else rhoL
-        vel = _add(vA, _cross(omega, rho))
-        x = y[7] + rho[0]
-        dz, slope, curv = profile(x, k, obstacle)
-        d = (-slope, 0.0, 1.0)
-        out_g[k] = p[_H] + rho[2] - dz
-        out_gd[k] = _dot(d, vel)
-        out_d[k, 0], out_d[k, 1], out_d[k, 2] = d
-        out_curv[k] = curv * vel[0] * vel[0]
-        out_x[k] = x
-    return R, rhoR, rhoL, rhoO, rhoC, out_g, out_gd, out_d, out_curv, out_x
+    gR, gdR, dR, cR, xR = _wheel_geometry(y, 0, rhoR, omega, vA, p, obstacle)
+    gL, gdL, dL, cL, xL = _wheel_geometry(y, 1, rhoL, omega, vA, p, obstacle)
+    return R, rhoR, rhoL, rhoO, rhoC, (gR, gL), (gdR, gdL), (dR, dL), (cR, cL), (xR, xL)
 
 
 @_jit
-def _solve_small(A, r, n):
-    """Solve the n x n (n <= 3) system A x = r by Gaussian elimination with partial pivoting."""
-    x = np.zeros(3)
-    M = A.copy()
-    b = r.copy()
-    for c in range(n):
-        piv = c
-        for i in range(c + 1, n):
-            if abs(M[i, c]) > abs(M[piv, c]):
-                piv = i
-        if piv != c:
-            for j in range(n):
-                M[c, j], M[piv, j] = M[piv, j], M[c, j]
-            b[c], b[piv] = b[piv], b[c]
-        for i in range(c + 1, n):
-            fac = M[i, c] / M[c, c]
-            for j in range(c, n):
-                M[i, j] -= fac * M[c, j]
-            b[i] -= fac * b[c]
-    for i in range(n - 1, -1, -1):
-        s = b[i]
-        for j in range(i + 1, n):
-            s -= M[i, j] * x[j]
-        x[i] = s / M[i, i]
-    return x
+def _solve_small(M0, M1, M2, r, n):
+    """Solve the n x n (n <= 3) system with rows M0, M1, M2 and right-hand side r (3-tuples; the
+    first n entries used) by Gaussian elimination with partial pivoting. Returns a 3-tuple."""
+    b0, b1, b2 = r[0], r[1], r[2]
+    if n == 1:
+        return (b0 / M0[0], 0.0, 0.0)
+    if n == 2:
+        if abs(M1[0]) > abs(M0[0]):
+            M0, M1 = M1, M0
+            b0, b1 = b1, b0
+        fac = M1[0] / M0[0]
+        m11 = M1[1] - fac * M0[1]
+        b1 -= fac * b0
+        x1 = b1 / m11
+        return ((b0 - M0[1] * x1) / M0[0], x1, 0.0)
+    piv = 0
+    if abs(M1[0]) > abs(M0[0]):
+        piv = 1
+    if abs(M2[0]) > abs((M1 if piv == 1 else M0)[0]):
+        piv = 2
+    if piv == 1:
+        M0, M1 = M1, M0
+        b0, b1 = b1, b0
+    elif piv == 2:
+        M0, M2 = M2, M0
+        b0, b2 = b2, b0
+    fac = M1[0] / M0[0]
+    M1 = (0.0, M1[1] - fac * M0[1], M1[2] - fac * M0[2])
+    b1 -= fac * b0
+    fac = M2[0] / M0[0]
+    M2 = (0.0, M2[1] - fac * M0[1], M2[2] - fac * M0[2])
+    b2 -= fac * b0
+    if abs(M2[1]) > abs(M1[1]):
+        M1, M2 = M2, M1
+        b1, b2 = b2, b1
+    fac = M2[1] / M1[1]
+    m22 = M2[2] - fac * M1[2]
+    b2 -= fac * b1
+    x2 = b2 / m22
+    x1 = (b1 - M1[2] * x2) / M1[1]
+    s = b0 - M0[1] * x1
+    s -= M0[2] * x2
+    return (s / M0[0], x1, x2)
+
+
+@_jit
+def _normal_row(k, rho, omega, accel_A, kp, kd, geo):
+    g, gd, d, curv = geo[5], geo[6], geo[7], geo[8]
+    dk = d[k]
+    row = _cross(rho, dk)
+    centripetal = _cross(omega, _cross(omega, rho))
+    return row, curv[k] - kd * gd[k] - kp * g[k] - _dot(dk, _add(accel_A, centripetal))
 
 
 @_jit
 def _constraint_rows(y, mode, accel_A, p, obstacle, geo):
-    """Active rows G (3 x 3, first nc used), their acceleration-level right-hand sides beta (with
-    Baumgarte terms) and the wheel of each normal row (-1: the lateral row)."""
-    R, rhoR, rhoL, rhoO, rhoC, g, gd, d, curv, xw = geo
+    """Active rows G (three 3-tuples, first nc used), their acceleration-level right-hand sides beta
+    (with Baumgarte terms) and the wheel of each normal row (-1: the lateral row)."""
+    R, rhoR, rhoL, rhoO = geo[0], geo[1], geo[2], geo[3]
     omega = (y[4], y[5], y[6])
     vA = (y[8], y[10], 0.0)
-    n, nd = _axle_direction(R, omega)
     kp, kd = p[_KP], p[_KD]
-    G = np.zeros((3, 3))
-    beta = np.zeros(3)
-    wheel_of_row = np.full(3, -1)
+    z3 = (0.0, 0.0, 0.0)
+    G0, G1, G2 = z3, z3, z3
+    b0, b1, b2 = 0.0, 0.0, 0.0
+    w0, w1 = -1, -1
     nc = 0
-    for k in range(2):
-        if mode & (1 << k):
-            rho = rhoR if k == 0 else rhoL
-            dk = (d[k, 0], d[k, 1], d[k, 2])
-            row = _cross(rho, dk)
-            G[nc, 0], G[nc, 1], G[nc, 2] = row
-            centripetal = _cross(omega, _cross(omega, rho))
-            beta[nc] = curv[k] - kd * gd[k] - kp * g[k] - _dot(dk, _add(accel_A, centripetal))
-            wheel_of_row[nc] = k
-            nc += 1
+    if mode & 1:
+        G0, b0 = _normal_row(0, rhoR, omega, accel_A, kp, kd, geo)
+        w0 = 0
+        nc = 1
+    if mode & 2:
+        row, b = _normal_row(1, rhoL, omega, accel_A, kp, kd, geo)
+        if nc == 0:
+            G0, b0, w0 = row, b, 1
+        else:
+            G1, b1, w1 = row, b, 1
+        nc += 1
     contacts = mode & BOTH
     if contacts != AIRBORNE and not (mode & SLIDING):
+        n, nd = _axle_direction(R, omega)
         rho = rhoO if contacts == BOTH else (rhoR if contacts == RIGHT_ONLY else rhoL)
         vel = _add(vA, _cross(omega, rho))
         row = _cross(rho, n)
-        G[nc, 0], G[nc, 1], G[nc, 2] = row
         centripetal = _cross(omega, _cross(omega, rho))
-        beta[nc] = -kd * _dot(n, vel) - _dot(nd, vel) - _dot(n, _add(accel_A, centripetal))
+        b = -kd * _dot(n, vel) - _dot(nd, vel) - _dot(n, _add(accel_A, centripetal))
+        if nc == 0:
+            G0, b0 = row, b
+        elif nc == 1:
+            G1, b1 = row, b
+        else:
+            G2, b2 = row, b
         nc += 1
-    return G, beta, wheel_of_row, nc, n
+    return (G0, G1, G2), (b0, b1, b2), (w0, w1, -1), nc
 
 
 @_jit
-def dynamics(y, mode, a_long, a_lat, p, obstacle):
-    """(y_dot (11), normal forces [N_R, N_L] (N), lateral force S (N), relative normal accelerations
-    of both wheels (m/s^2)) for state y in ``mode``."""
-    geo = _geometry(y, p, obstacle)
-    R, rhoR, rhoL, rhoO, rhoC = geo[0], geo[1], geo[2], geo[3], geo[4]
+def _dynamics(y, mode, a_long, a_lat, p, obstacle, geo):
+    """(omega_dot (3-tuple), normal forces (N_R, N_L), lateral force S, relative normal accelerations
+    (right, left)) for state y in ``mode`` with its geometry ``geo``; no allocation."""
+    R, rhoR, rhoL, rhoC = geo[0], geo[1], geo[2], geo[4]
     d, curv = geo[7], geo[8]
     omega = (y[4], y[5], y[6])
     accel_A = (a_long, a_lat, 0.0)
@@ -300,59 +331,140 @@ def dynamics(y, mode, a_long, a_lat, p, obstacle):
     m = p[_M]
     gravity_and_inertia = (-m * a_long, -m * a_lat, -m * p[_G])
     tau = _add(_cross(rhoC, gravity_and_inertia), _scale(-1.0, _cross(omega, _matvec(Tw, omega))))
-    G, beta, wheel_of_row, nc, n = _constraint_rows(y, mode, accel_A, p, obstacle, geo)
-    Wtau = _matvec(W, tau)
-    lam = np.zeros(3)
-    if nc > 0:
-        A = np.zeros((3, 3))
-        r = np.zeros(3)
-        for i in range(nc):
-            Gi = (G[i, 0], G[i, 1], G[i, 2])
-            WGi = _matvec(W, Gi)
-            for j in range(nc):
-                A[j, i] = G[j, 0] * WGi[0] + G[j, 1] * WGi[1] + G[j, 2] * WGi[2]
-            r[i] = beta[i] - _dot(Gi, Wtau)
-        lam = _solve_small(A, r, nc)
+    G, beta, wheel_of_row, nc = _constraint_rows(y, mode, accel_A, p, obstacle, geo)
+    lam = (0.0, 0.0, 0.0)
     torque = tau
-    for i in range(nc):
-        torque = _add(torque, _scale(lam[i], (G[i, 0], G[i, 1], G[i, 2])))
+    if nc > 0:
+        Wtau = _matvec(W, tau)
+        G0, G1, G2 = G
+        WG0 = _matvec(W, G0)
+        M0 = (_dot(G0, WG0), 0.0, 0.0)
+        M1 = (0.0, 0.0, 0.0)
+        M2 = (0.0, 0.0, 0.0)
+        r = (beta[0] - _dot(G0, Wtau), 0.0, 0.0)
+        if nc == 2:
+            WG1 = _matvec(W, G1)
+            M0 = (M0[0], _dot(G0, WG1), 0.0)
+            M1 = (_dot(G1, WG0), _dot(G1, WG1), 0.0)
+            r = (r[0], beta[1] - _dot(G1, Wtau), 0.0)
+        elif nc == 3:
+            WG1 = _matvec(W, G1)
+            WG2 = _matvec(W, G2)
+            M0 = (M0[0], _dot(G0, WG1), _dot(G0, WG2))
+            M1 = (_dot(G1, WG0), _dot(G1, WG1), _dot(G1, WG2))
+            M2 = (_dot(G2, WG0), _dot(G2, WG1), _dot(G2, WG2))
+            r = (r[0], beta[1] - _dot(G1, Wtau), beta[2] - _dot(G2, Wtau))
+        lam = _solve_small(M0, M1, M2, r, nc)
+        torque = _add(torque, _scale(lam[0], G0))
+        if nc > 1:
+            torque = _add(torque, _scale(lam[1], G1))
+        if nc > 2:
+            torque = _add(torque, _scale(lam[2], G2))
     wd = _matvec(W, torque)
-    normals = np.zeros(2)
-    lateral = 0.0
+    nR, nL, lateral = 0.0, 0.0, 0.0
     for i in range(nc):
         k = wheel_of_row[i]
-        if k >= 0:
-            normals[k] = lam[i] * math.sqrt(d[k, 0] ** 2 + 1.0)
+        if k == 0:
+            nR = lam[i] * math.sqrt(d[0][0] ** 2 + 1.0)
+        elif k == 1:
+            nL = lam[i] * math.sqrt(d[1][0] ** 2 + 1.0)
         else:
             lateral = lam[i]
-    rel_acc = np.empty(2)  # d . r_ddot - dz'' X_dot^2 (excluding Baumgarte): > 0 means leaving the road
-    for k in range(2):
-        rho = rhoR if k == 0 else rhoL
-        acc = _add(_add(accel_A, _cross(wd, rho)), _cross(omega, _cross(omega, rho)))
-        rel_acc[k] = d[k, 0] * acc[0] + d[k, 2] * acc[2] - curv[k]
-    # quaternion rate with the angular velocity in ground components: q_dot = (0, omega) (x) q / 2
+    # d . r_ddot - dz'' X_dot^2 (excluding Baumgarte): > 0 means leaving the road
+    acc = _add(_add(accel_A, _cross(wd, rhoR)), _cross(omega, _cross(omega, rhoR)))
+    relR = d[0][0] * acc[0] + d[0][2] * acc[2] - curv[0]
+    acc = _add(_add(accel_A, _cross(wd, rhoL)), _cross(omega, _cross(omega, rhoL)))
+    relL = d[1][0] * acc[0] + d[1][2] * acc[2] - curv[1]
+    return wd, (nR, nL), lateral, (relR, relL)
+
+
+@_jit
+def _state_rate(y, wd, a_long, a_lat):
+    """y_dot (11-tuple); the quaternion rate with the angular velocity in ground components:
+    q_dot = (0, omega) (x) q / 2."""
     q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
-    w0, w1, w2 = omega
-    ydot = np.empty(N_STATE)
-    ydot[0] = 0.5 * (-w0 * q1 - w1 * q2 - w2 * q3)
-    ydot[1] = 0.5 * (w0 * q0 + w1 * q3 - w2 * q2)
-    ydot[2] = 0.5 * (-w0 * q3 + w1 * q0 + w2 * q1)
-    ydot[3] = 0.5 * (w0 * q2 - w1 * q1 + w2 * q0)
-    ydot[4], ydot[5], ydot[6] = wd
-    ydot[7], ydot[8], ydot[9], ydot[10] = y[8], a_long, y[10], a_lat
-    return ydot, normals, lateral, rel_acc
+    w0, w1, w2 = y[4], y[5], y[6]
+    return (0.5 * (-w0 * q1 - w1 * q2 - w2 * q3), 0.5 * (w0 * q0 + w1 * q3 - w2 * q2),
+            0.5 * (-w0 * q3 + w1 * q0 + w2 * q1), 0.5 * (w0 * q2 - w1 * q1 + w2 * q0),
+            wd[0], wd[1], wd[2], y[8], a_long, y[10], a_lat)
+
+
+@_jit
+def _rate(y, mode, a_long, a_lat, p, obstacle):
+    """y_dot (11-tuple) of state y (an array or an 11-tuple)."""
+    geo = _geometry(y, p, obstacle)
+    wd = _dynamics(y, mode, a_long, a_lat, p, obstacle, geo)[0]
+    return _state_rate(y, wd, a_long, a_lat)
+
+
+@_jit
+def dynamics(y, mode, a_long, a_lat, p, obstacle):
+    """(y_dot (11), normal forces [N_R, N_L] (N), lateral force S (N), relative normal accelerations
+    of both wheels (m/s^2)) for state y in ``mode``."""
+    geo = _geometry(y, p, obstacle)
+    wd, normals, lateral, rel_acc = _dynamics(y, mode, a_long, a_lat, p, obstacle, geo)
+    ydot = _to_array(_state_rate(y, wd, a_long, a_lat))
+    return ydot, np.array([normals[0], normals[1]]), lateral, np.array([rel_acc[0], rel_acc[1]])
+
+
+@_jit
+def _to_tuple(y):
+    return (y[0], y[1], y[2], y[3], y[4], y[5], y[6], y[7], y[8], y[9], y[10])
+
+
+@_jit
+def _to_array(t):
+    out = np.empty(N_STATE)
+    _store(t, out)
+    return out
+
+
+@_jit
+def _store(t, out):
+    for i in range(N_STATE):
+        out[i] = t[i]
+
+
+@_jit
+def _params_tuple(p):
+    return (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12], p[13], p[14])
+
+
+@_jit
+def _axpy(y, a, k):
+    """y + a k for 11-tuples (the RK4 stages, evaluated as NumPy's ``y + a * k``)."""
+    return (y[0] + a * k[0], y[1] + a * k[1], y[2] + a * k[2], y[3] + a * k[3], y[4] + a * k[4],
+            y[5] + a * k[5], y[6] + a * k[6], y[7] + a * k[7], y[8] + a * k[8], y[9] + a * k[9],
+            y[10] + a * k[10])
+
+
+@_jit
+def _rk4_t(y, k1, mode, h, a_long, a_lat, p, obstacle):
+    """One RK4 step of length h from the 11-tuple y with its rate k1 given; returns an 11-tuple."""
+    hh = 0.5 * h
+    k2 = _rate(_axpy(y, hh, k1), mode, a_long, a_lat, p, obstacle)
+    k3 = _rate(_axpy(y, hh, k2), mode, a_long, a_lat, p, obstacle)
+    k4 = _rate(_axpy(y, h, k3), mode, a_long, a_lat, p, obstacle)
+    h6 = h / 6.0
+    o = (y[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+         y[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+         y[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
+         y[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
+         y[4] + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]),
+         y[5] + h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]),
+         y[6] + h6 * (k1[6] + 2.0 * k2[6] + 2.0 * k3[6] + k4[6]),
+         y[7] + h6 * (k1[7] + 2.0 * k2[7] + 2.0 * k3[7] + k4[7]),
+         y[8] + h6 * (k1[8] + 2.0 * k2[8] + 2.0 * k3[8] + k4[8]),
+         y[9] + h6 * (k1[9] + 2.0 * k2[9] + 2.0 * k3[9] + k4[9]),
+         y[10] + h6 * (k1[10] + 2.0 * k2[10] + 2.0 * k3[10] + k4[10]))
+    norm = math.sqrt(o[0] ** 2 + o[1] ** 2 + o[2] ** 2 + o[3] ** 2)
+    return (o[0] / norm, o[1] / norm, o[2] / norm, o[3] / norm, o[4], o[5], o[6], o[7], o[8], o[9], o[10])
 
 
 @_jit
 def _rk4(y, mode, h, a_long, a_lat, p, obstacle):
-    k1 = dynamics(y, mode, a_long, a_lat, p, obstacle)[0]
-    k2 = dynamics(y + 0.5 * h * k1, mode, a_long, a_lat, p, obstacle)[0]
-    k3 = dynamics(y + 0.5 * h * k2, mode, a_long, a_lat, p, obstacle)[0]
-    k4 = dynamics(y + h * k3, mode, a_long, a_lat, p, obstacle)[0]
-    out = y + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    norm = math.sqrt(out[0] ** 2 + out[1] ** 2 + out[2] ** 2 + out[3] ** 2)
-    out[0:4] /= norm
-    return out
+    yt = _to_tuple(y)
+    return _to_array(_rk4_t(yt, _rate(yt, mode, a_long, a_lat, p, obstacle), mode, h, a_long, a_lat, p, obstacle))
 
 
 # ---------------------------------------------------------------- events
@@ -375,24 +487,56 @@ def _overturn_margin(y, mode, p, geo):
 
 
 @_jit
-def _event_values(y, mode, a_long, a_lat, p, obstacle):
-    geo = _geometry(y, p, obstacle)
+def _event_values_geo(y, mode, p, obstacle, geo, normals):
+    """The N_EVENT_FUNCS event functions (a tuple) from the geometry and the normal forces."""
     g, xw = geo[5], geo[9]
-    vals = np.full(N_EVENT_FUNCS, 1.0)
-    _, normals, _, _ = dynamics(y, mode, a_long, a_lat, p, obstacle)
-    for k in range(2):
-        if mode & (1 << k):
-            vals[2 + k] = normals[k] + 1e-9 * p[_M] * p[_G]  # lift-off when N turns negative
-        else:
-            vals[k] = g[k] + 1e-9  # impact when the free wheel reaches the road
+    v0, v1, v2, v3, v4, v5, v7 = 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0
+    tol_n = 1e-9 * p[_M] * p[_G]
+    if mode & 1:
+        v2 = normals[0] + tol_n  # lift-off when N turns negative
+    else:
+        v0 = g[0] + 1e-9  # impact when the free wheel reaches the road
+    if mode & 2:
+        v3 = normals[1] + tol_n
+    else:
+        v1 = g[1] + 1e-9
     k = int(obstacle[0])
     if k >= 0 and (mode & (1 << k)):
         s_c = 2.0 * math.sqrt(obstacle[2] * obstacle[3])
-        vals[4] = xw[k] - (obstacle[1] - s_c)
-        vals[5] = xw[k] - (obstacle[1] + s_c)
-    vals[6] = _overturn_margin(y, mode, p, geo)
+        v4 = xw[k] - (obstacle[1] - s_c)
+        v5 = xw[k] - (obstacle[1] + s_c)
+    v6 = _overturn_margin(y, mode, p, geo)
     if mode & SLIDING:  # a sliding contact sticks again when its lateral velocity passes zero
-        vals[7] = _lateral_slip(y, mode, geo)
+        v7 = _lateral_slip(y, mode, geo)
+    return (v0, v1, v2, v3, v4, v5, v6, v7)
+
+
+@_jit
+def _events_and_rate(y, mode, a_long, a_lat, p, obstacle):
+    """(event values at y, y_dot) as tuples, from one evaluation of the dynamics."""
+    geo = _geometry(y, p, obstacle)
+    wd, normals, _, _ = _dynamics(y, mode, a_long, a_lat, p, obstacle, geo)
+    return _event_values_geo(y, mode, p, obstacle, geo, normals), _state_rate(y, wd, a_long, a_lat)
+
+
+@_jit
+def _event_value(y, mode, i, a_long, a_lat, p, obstacle):
+    """Event function i at y; the dynamics only where i needs a normal force."""
+    geo = _geometry(y, p, obstacle)
+    normals = (0.0, 0.0)
+    if (i == 2 or i == 3) and (mode & (1 << (i - 2))):
+        normals = _dynamics(y, mode, a_long, a_lat, p, obstacle, geo)[1]
+    return _event_values_geo(y, mode, p, obstacle, geo, normals)[i]
+
+
+@_jit
+def _event_values(y, mode, a_long, a_lat, p, obstacle):
+    geo = _geometry(y, p, obstacle)
+    normals = _dynamics(y, mode, a_long, a_lat, p, obstacle, geo)[1]
+    v = _event_values_geo(y, mode, p, obstacle, geo, normals)
+    vals = np.empty(N_EVENT_FUNCS)
+    for i in range(N_EVENT_FUNCS):
+        vals[i] = v[i]
     return vals
 
 
@@ -415,8 +559,9 @@ def _triggered(f0, f1, i):
 
 
 @_jit
-def _locate(y0, mode, h, f0, f1, i, a_long, a_lat, p, obstacle):
-    """Step length in (0, h] at which event function i crosses zero (Illinois regula falsi)."""
+def _locate(y0, k1, mode, h, f0, f1, i, a_long, a_lat, p, obstacle):
+    """Step length in (0, h] at which event function i crosses zero (Illinois regula falsi); y0 and
+    its rate k1: 11-tuples."""
     lo, hi, flo, fhi = 0.0, h, f0, f1
     side = 0
     t = h
@@ -424,7 +569,7 @@ def _locate(y0, mode, h, f0, f1, i, a_long, a_lat, p, obstacle):
         t = (lo * fhi - hi * flo) / (fhi - flo)
         if not (lo < t < hi):
             t = 0.5 * (lo + hi)
-        ft = _event_values(_rk4(y0, mode, t, a_long, a_lat, p, obstacle), mode, a_long, a_lat, p, obstacle)[i]
+        ft = _event_value(_rk4_t(y0, k1, mode, t, a_long, a_lat, p, obstacle), mode, i, a_long, a_lat, p, obstacle)
         if (ft > 0) == (flo > 0):
             lo, flo = t, ft
             if side == -1:
@@ -443,22 +588,20 @@ def _locate(y0, mode, h, f0, f1, i, a_long, a_lat, p, obstacle):
 # ---------------------------------------------------------------- impacts and contact sets
 @_jit
 def _impulse(y, rows_G, targets, nrows, p):
-    """omega+ = omega- + W G^T (G W G^T)^-1 (c - G omega-)  (§8.4)."""
+    """omega+ = omega- + W G^T (G W G^T)^-1 (c - G omega-)  (§8.4); rows_G, targets: 3-tuples."""
     R = rotation((y[0], y[1], y[2], y[3]))
     W = _world_tensor(R, _inv3(inertia_about_A(p)))
     omega = (y[4], y[5], y[6])
-    A = np.zeros((3, 3))
-    r = np.zeros(3)
-    for i in range(nrows):
-        Gi = (rows_G[i, 0], rows_G[i, 1], rows_G[i, 2])
-        WGi = _matvec(W, Gi)
-        for j in range(nrows):
-            A[j, i] = rows_G[j, 0] * WGi[0] + rows_G[j, 1] * WGi[1] + rows_G[j, 2] * WGi[2]
-        r[i] = targets[i] - _dot(Gi, omega)
-    mu = _solve_small(A, r, nrows)
+    G0, G1, G2 = rows_G
+    WG0, WG1, WG2 = _matvec(W, G0), _matvec(W, G1), _matvec(W, G2)
+    M0 = (_dot(G0, WG0), _dot(G0, WG1), _dot(G0, WG2))
+    M1 = (_dot(G1, WG0), _dot(G1, WG1), _dot(G1, WG2))
+    M2 = (_dot(G2, WG0), _dot(G2, WG1), _dot(G2, WG2))
+    r = (targets[0] - _dot(G0, omega), targets[1] - _dot(G1, omega), targets[2] - _dot(G2, omega))
+    mu = _solve_small(M0, M1, M2, r, nrows)
     dw = (0.0, 0.0, 0.0)
     for i in range(nrows):
-        dw = _add(dw, _scale(mu[i], (rows_G[i, 0], rows_G[i, 1], rows_G[i, 2])))
+        dw = _add(dw, _scale(mu[i], rows_G[i]))
     dw = _matvec(W, dw)
     out = y.copy()
     out[4], out[5], out[6] = y[4] + dw[0], y[5] + dw[1], y[6] + dw[2]
@@ -467,30 +610,41 @@ def _impulse(y, rows_G, targets, nrows, p):
 
 @_jit
 def _impact_rows(y, wheels_mask, target_normal, p, obstacle, lateral=True):
-    """Rows and targets of an impulse with the normals of ``wheels_mask`` and (optionally) the lateral row."""
+    """Rows and targets (3-tuples) of an impulse with the normals of ``wheels_mask`` and
+    (optionally) the lateral row."""
     geo = _geometry(y, p, obstacle)
     R, rhoR, rhoL, rhoO, d = geo[0], geo[1], geo[2], geo[3], geo[7]
     omega = (y[4], y[5], y[6])
     vA = (y[8], y[10], 0.0)
     n, _ = _axle_direction(R, omega)
-    G = np.zeros((3, 3))
-    c = np.zeros(3)
+    z3 = (0.0, 0.0, 0.0)
+    G0, G1, G2 = z3, z3, z3
+    c0, c1, c2 = 0.0, 0.0, 0.0
     nr = 0
-    for k in range(2):
-        if wheels_mask & (1 << k):
-            rho = rhoR if k == 0 else rhoL
-            dk = (d[k, 0], d[k, 1], d[k, 2])
-            row = _cross(rho, dk)
-            G[nr, 0], G[nr, 1], G[nr, 2] = row
-            c[nr] = target_normal[k] - _dot(dk, vA)  # d . (v_A + omega x rho) = target
-            nr += 1
-    if not lateral:
-        return G, c, nr
-    rho = rhoO if wheels_mask == BOTH else (rhoR if wheels_mask == RIGHT_ONLY else rhoL)
-    row = _cross(rho, n)
-    G[nr, 0], G[nr, 1], G[nr, 2] = row
-    c[nr] = -_dot(n, vA)  # lateral sticking
-    return G, c, nr + 1
+    if wheels_mask & 1:
+        G0 = _cross(rhoR, d[0])
+        c0 = target_normal[0] - _dot(d[0], vA)  # d . (v_A + omega x rho) = target
+        nr = 1
+    if wheels_mask & 2:
+        row = _cross(rhoL, d[1])
+        c = target_normal[1] - _dot(d[1], vA)
+        if nr == 0:
+            G0, c0 = row, c
+        else:
+            G1, c1 = row, c
+        nr += 1
+    if lateral:
+        rho = rhoO if wheels_mask == BOTH else (rhoR if wheels_mask == RIGHT_ONLY else rhoL)
+        row = _cross(rho, n)
+        c = -_dot(n, vA)  # lateral sticking
+        if nr == 0:
+            G0, c0 = row, c
+        elif nr == 1:
+            G1, c1 = row, c
+        else:
+            G2, c2 = row, c
+        nr += 1
+    return (G0, G1, G2), (c0, c1, c2), nr
 
 
 @_jit
@@ -502,8 +656,7 @@ def _impact(y, mode, j, p, obstacle):
     rebound = -p[_EN] * approach
     if rebound < p[_VS]:
         rebound = 0.0
-    target = np.zeros(2)
-    target[j] = rebound
+    target = (rebound, 0.0) if j == 0 else (0.0, rebound)
     other = 1 - j
     G, c, nr = _impact_rows(y, 1 << j, target, p, obstacle)
     y1 = _impulse(y, G, c, nr, p)
@@ -527,11 +680,12 @@ def _consistent_mode(y, touching, a_long, a_lat, p, obstacle):
     no-slip contact has no consistent solution; a vanishing normal load cannot hold the wheel
     sideways). Returns (mode, whether a sticking or airborne set was consistent)."""
     tol_f = 1e-9 * p[_M] * p[_G]
+    geo = _geometry(y, p, obstacle)
     candidates = (BOTH, RIGHT_ONLY, LEFT_ONLY, AIRBORNE, BOTH | SLIDING, RIGHT_ONLY | SLIDING, LEFT_ONLY | SLIDING)
     for mode in candidates:
         if ((mode & BOTH) & touching) != (mode & BOTH):
             continue
-        _, normals, _, rel_acc = dynamics(y, mode, a_long, a_lat, p, obstacle)
+        _, normals, _, rel_acc = _dynamics(y, mode, a_long, a_lat, p, obstacle, geo)
         ok = True
         for k in range(2):
             if mode & (1 << k):
@@ -559,38 +713,47 @@ def project_velocity(y, mode, p, obstacle):
     """Make omega satisfy the velocity constraints of ``mode`` (a metric projection, like an impulse)."""
     if mode & BOTH == AIRBORNE:
         return y.copy()
-    G, c, nr = _impact_rows(y, mode & BOTH, np.zeros(2), p, obstacle, not (mode & SLIDING))
+    G, c, nr = _impact_rows(y, mode & BOTH, (0.0, 0.0), p, obstacle, not (mode & SLIDING))
     return _impulse(y, G, c, nr, p)
 
 
 # ---------------------------------------------------------------- the stepping loop
 @_jit
-def advance(y, mode, t, dt, n_steps, a_long, a_lat, p, obstacle, events, n_events, stats):
-    """Advance one suitcase n_steps steps of dt with located events.
+def _advance_inplace(y, mode, t, dt, n_steps, a_long, a_lat, p, obstacle, events, n_events, stats):
+    """``advance`` on the array y in place. Returns (mode, t, n_events, status).
 
-    events: (max, 3) array receiving (time, kind, wheel); n_events: events already stored; stats:
-    [painleve count]. Returns (y, mode, t, n_events, status).
+    The hot loop keeps the state, its rate and the event values in tuples (no allocation); the
+    event values and the rate at the end of an event-free step are those at the start of the next
+    one, so they are evaluated once per step (the dynamics that also give RK4's k1).
     """
     max_events = events.shape[0]
+    p = _params_tuple(p)
+    obstacle = (obstacle[0], obstacle[1], obstacle[2], obstacle[3])
     if (mode & BOTH) != BOTH and _overturn_margin(y, mode, p, _geometry(y, p, obstacle)) < 0:
-        return y, mode, t, n_events, OVERTURNED  # already past the static tipping plane
+        return mode, t, n_events, OVERTURNED  # already past the static tipping plane
+    yt = _to_tuple(y)
+    f0, k1 = _events_and_rate(yt, mode, a_long, a_lat, p, obstacle)
+    cached = True  # f0 and k1 belong to (yt, mode)
     for _ in range(n_steps):
         remaining = dt
         for _sub in range(64):
-            y1 = _rk4(y, mode, remaining, a_long, a_lat, p, obstacle)
-            f0 = _event_values(y, mode, a_long, a_lat, p, obstacle)
-            f1 = _event_values(y1, mode, a_long, a_lat, p, obstacle)
+            if not cached:
+                f0, k1 = _events_and_rate(yt, mode, a_long, a_lat, p, obstacle)
+                cached = True
+            y1 = _rk4_t(yt, k1, mode, remaining, a_long, a_lat, p, obstacle)
+            f1, k1_next = _events_and_rate(y1, mode, a_long, a_lat, p, obstacle)
             first, h_first = -1, remaining
             for i in range(N_EVENT_FUNCS):
                 if _triggered(f0[i], f1[i], i):
-                    h_i = _locate(y, mode, remaining, f0[i], f1[i], i, a_long, a_lat, p, obstacle)
+                    h_i = _locate(yt, k1, mode, remaining, f0[i], f1[i], i, a_long, a_lat, p, obstacle)
                     if h_i <= h_first:
                         first, h_first = i, h_i
             if first < 0:
-                y = y1
+                yt, k1, f0 = y1, k1_next, f1
                 t += remaining
                 break
-            y = _rk4(y, mode, h_first, a_long, a_lat, p, obstacle)
+            _store(_rk4_t(yt, k1, mode, h_first, a_long, a_lat, p, obstacle), y)
+            cached = False
             t += h_first
             remaining -= h_first
             kind, wheel = KINK, -1
@@ -599,10 +762,11 @@ def advance(y, mode, t, dt, n_steps, a_long, a_lat, p, obstacle, events, n_event
             elif first == 7:
                 kind = STICK
                 mode &= BOTH
-                y = project_velocity(y, mode, p, obstacle)
+                _store(project_velocity(y, mode, p, obstacle), y)
             elif first <= 1:
                 kind, wheel = IMPACT, first
-                y, mode = _impact(y, mode, first, p, obstacle)
+                y_new, mode = _impact(y, mode, first, p, obstacle)
+                _store(y_new, y)
             elif first <= 3:
                 kind, wheel = LIFT_OFF, first - 2
                 mode &= ~(1 << wheel)
@@ -610,7 +774,8 @@ def advance(y, mode, t, dt, n_steps, a_long, a_lat, p, obstacle, events, n_event
                 wheel = int(obstacle[0])
                 gd = _geometry(y, p, obstacle)[6]
                 if gd[wheel] < -p[_VS]:  # the new slope points into the wheel's path: an impact
-                    y, mode = _impact(y, mode, wheel, p, obstacle)
+                    y_new, mode = _impact(y, mode, wheel, p, obstacle)
+                    _store(y_new, y)
                     kind = IMPACT
                 elif gd[wheel] > p[_VS]:  # the road falls away faster than the wheel: airborne
                     mode &= ~(1 << wheel)
@@ -619,24 +784,40 @@ def advance(y, mode, t, dt, n_steps, a_long, a_lat, p, obstacle, events, n_event
                 events[n_events, 0], events[n_events, 1], events[n_events, 2] = t, kind, wheel
                 n_events += 1
             else:
-                return y, mode, t, n_events, EVENT_OVERFLOW
+                return mode, t, n_events, EVENT_OVERFLOW
             if kind == OVERTURN:
-                return y, mode, t, n_events, OVERTURNED
+                return mode, t, n_events, OVERTURNED
             touching = (mode & BOTH) | touching_wheels(y, p, obstacle)
             new_mode, consistent = _consistent_mode(y, touching, a_long, a_lat, p, obstacle)
             if not consistent:
                 stats[0] += 1
             if new_mode != mode:
-                y = project_velocity(y, new_mode, p, obstacle)
+                _store(project_velocity(y, new_mode, p, obstacle), y)
                 mode = new_mode
+            yt = _to_tuple(y)
             if remaining <= 1e-12 * dt:
                 break
+        _store(yt, y)
         total = 0.0
         for i in range(N_STATE):
-            total += y[i]
+            total += yt[i]
         if not math.isfinite(total):
-            return y, mode, t, n_events, DIVERGED
-    return y, mode, t, n_events, OK
+            return mode, t, n_events, DIVERGED
+    return mode, t, n_events, OK
+
+
+@_jit
+def advance(y, mode, t, dt, n_steps, a_long, a_lat, p, obstacle, events, n_events, stats):
+    """Advance one suitcase n_steps steps of dt with located events.
+
+    events: (max, 3) array receiving (time, kind, wheel); n_events: events already stored; stats:
+    [painleve count]. Returns (y, mode, t, n_events, status) with a new array y.
+    """
+    y_out = np.empty(N_STATE)
+    _store(y, y_out)
+    mode, t, n_events, status = _advance_inplace(y_out, mode, t, dt, n_steps, a_long, a_lat, p, obstacle, events,
+                                                 n_events, stats)
+    return y_out, mode, t, n_events, status
 
 
 @_jit
@@ -644,7 +825,7 @@ def observe(y, mode, a_long, a_lat, p, obstacle):
     """(psi, theta, phi, wheel heights [R, L], normal forces [R, L], lateral force)."""
     psi, theta, phi = euler_angles((y[0], y[1], y[2], y[3]))
     geo = _geometry(y, p, obstacle)
-    _, normals, lateral, _ = dynamics(y, mode, a_long, a_lat, p, obstacle)
+    _, normals, lateral, _ = _dynamics(y, mode, a_long, a_lat, p, obstacle, geo)
     return psi, theta, phi, geo[5][0], geo[5][1], normals[0], normals[1], lateral
 
 
