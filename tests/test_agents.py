@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import subprocess
 import sys
@@ -191,7 +192,9 @@ def test_seeded_training_is_deterministic(tmp_path):
 
 
 def test_rl_zoo3_train_accepts_the_hyperparameter_file(tmp_path):
-    pytest.importorskip("rl_zoo3")
+    # find, don't import: importing rl_zoo3 patches gymnasium's TimeLimit for the whole process
+    if importlib.util.find_spec("rl_zoo3") is None:
+        pytest.skip("rl_zoo3 is not installed")
     _run(["-m", "rl_zoo3.train", "--algo", "ppo", "--env", SPEED, "--gym-packages", "trailer_gym", "-conf",
           "agents/hyperparams/ppo.yml", "-n", "512", "--eval-freq", "-1", "-f", str(tmp_path), "-params",
           "n_envs:2", "n_steps:128", "batch_size:64", "n_epochs:1"])

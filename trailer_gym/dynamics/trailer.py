@@ -38,11 +38,16 @@ if PARAM_NAMES != _KERNEL_PARAMS or any(g.EOM_TERMS_ARGS[-10:] != _KERNEL_PARAMS
     raise ImportError("generated trailer modules do not match the parameter order; regenerate them")
 
 _jit = numba.njit(cache=True, error_model="numpy")
+# The right-hand side is inlined into the RK4 stage loop at numba-IR level: no calls that pass ~50
+# values through memory, and LLVM hoists what depends on the parameters alone out of the step loop.
+# Inlining changes no floating-point operation: results are bit-identical.
+_inline = numba.njit(cache=True, error_model="numpy", inline="always")
+# the generated terms stay out-of-line: inlining them too gains ~6 % but triples the cold compile (~43 s)
 _eom4, _eom3 = _jit(_g4.eom_terms), _jit(_g3.eom_terms)
-_tops4 = _jit(_g4.strut_tops)
+_tops4 = _inline(_g4.strut_tops)
 
 
-@_jit
+@_inline
 def _smooth_step(x, width):
     """H(x) = (1 + tanh(x / width)) / 2 of eq. (9); beyond |x| = 20 width tanh is +-1 in double."""
     r = x / width
@@ -53,7 +58,7 @@ def _smooth_step(x, width):
     return 0.5 * (1.0 + math.tanh(r))
 
 
-@_jit
+@_inline
 def _suspension_force(compression, d_rate, k, c, eps, eps_force):
     """Eq. (9): F = (k (L0 - d) - c d_rate) H(L0 - d) H(k (L0 - d) - c d_rate), with
     (v_T - v_R) . e_z = -d_rate. It is also the vertical tyre load F_z of eq. (7)."""
@@ -61,7 +66,7 @@ def _suspension_force(compression, d_rate, k, c, eps, eps_force):
     return spring * _smooth_step(compression, eps) * _smooth_step(spring, eps_force)
 
 
-@_jit
+@_inline
 def _tyre_forces(v_lat_R, v_long_R, load_R, v_lat_L, v_long_L, load_L, B, C, D, E):
     """Eqs. (7)-(8): Magic Formula lateral forces at slips alpha = -atan(v_lat / v_long), both wheels.
 
@@ -77,7 +82,7 @@ def _tyre_forces(v_lat_R, v_long_R, load_R, v_lat_L, v_long_L, load_L, B, C, D, 
     return load_R * D * math.sin(C * aR), load_L * D * math.sin(C * aL)
 
 
-@_jit
+@_inline
 def _solve_ldlt(M00, M01, M02, M03, M11, M12, M13, M22, M23, M33, r0, r1, r2, r3):
     """Solve M x = r for symmetric positive definite 4x4 M by LDL^T, unrolled (no arrays).
 
@@ -104,13 +109,10 @@ def _solve_ldlt(M00, M01, M02, M03, M11, M12, M13, M22, M23, M33, r0, r1, r2, r3
     return x0, x1, x2, x3
 
 
-@_jit
-def accelerations(psi, theta, phi, u, psid, thetad, phid, ud, s, v, a, p, obstacle):
-    """Generalized accelerations and wheel loads (psi_dd, theta_dd, phi_dd, u_dd, F_R, F_L).
-
-    Scalars in, tuple out (p: the 20 parameters, obstacle: its 4 numbers, both tuples), so the hot
-    loop allocates and reference-counts nothing.
-    """
+@_inline
+def _kinematics(psi, theta, phi, u, psid, thetad, phid, ud, s, v, a, p, obstacle):
+    """``accelerations`` up to the tyre forces: (M upper triangle, generalized-force terms, tyre
+    inputs (v_lat_R, v_long_R, F_R, v_lat_L, v_long_L, F_L))."""
     l, b, e, f, h, m, k, c, k1, c1, B, C, D, E, tx, ty, tz, g, eps, eps_force = p
     rigid = math.isinf(k1)
     if rigid:
@@ -140,16 +142,57 @@ def accelerations(psi, theta, phi, u, psid, thetad, phid, ud, s, v, a, p, obstac
     L0 = h + m * g * (l - e) / (2.0 * k * l)  # static free length (paper §3)
     FsR = _suspension_force(L0 - dR, ddR, k, c, eps, eps_force)
     FsL = _suspension_force(L0 - dL, ddL, k, c, eps, eps_force)
-    FtR, FtL = _tyre_forces(vlatR, vlongR, FsR, vlatL, vlongL, FsL, B, C, D, E)
     hitch = 0.0 if rigid else -k1 * u - c1 * ud
+    return ((M00, M01, M02, M03, M11, M12, M13, M22, M23, M33),
+            (gr0, gr1, gr2, gr3, JsR0, JsR1, JsR2, JsR3, JtR0, JtR1, JtR2, JtR3,
+             JsL0, JsL1, JsL2, JsL3, JtL0, JtL1, JtL2, JtL3, in0, in1, in2, in3, hitch),
+            (vlatR, vlongR, FsR, vlatL, vlongL, FsL))
 
+
+@_inline
+def _generalized_accelerations(M, G, FsR, FtR, FsL, FtL):
+    """``accelerations`` after the tyre forces: q_dd from M q_dd = Q - inertial."""
+    (gr0, gr1, gr2, gr3, JsR0, JsR1, JsR2, JsR3, JtR0, JtR1, JtR2, JtR3,
+     JsL0, JsL1, JsL2, JsL3, JtL0, JtL1, JtL2, JtL3, in0, in1, in2, in3, hitch) = G
     # eq. (6): Q = sum_P (d v_P / d q_dot)^T F_P; then M q_dd = Q - inertial (eq. 2)
     r0 = gr0 + JsR0 * FsR + JtR0 * FtR + JsL0 * FsL + JtL0 * FtL - in0
     r1 = gr1 + JsR1 * FsR + JtR1 * FtR + JsL1 * FsL + JtL1 * FtL - in1
     r2 = gr2 + JsR2 * FsR + JtR2 * FtR + JsL2 * FsL + JtL2 * FtL - in2
     r3 = gr3 + JsR3 * FsR + JtR3 * FtR + JsL3 * FsL + JtL3 * FtL + hitch - in3
-    q0, q1, q2, q3 = _solve_ldlt(M00, M01, M02, M03, M11, M12, M13, M22, M23, M33, r0, r1, r2, r3)
-    return q0, q1, q2, q3, FsR, FsL
+    return _solve_ldlt(M[0], M[1], M[2], M[3], M[4], M[5], M[6], M[7], M[8], M[9], r0, r1, r2, r3)
+
+
+@_inline
+def accelerations(psi, theta, phi, u, psid, thetad, phid, ud, s, v, a, p, obstacle):
+    """Generalized accelerations and wheel loads (psi_dd, theta_dd, phi_dd, u_dd, F_R, F_L).
+
+    Scalars in, tuple out (p: the 20 parameters, obstacle: its 4 numbers, both tuples), so the hot
+    loop allocates and reference-counts nothing.
+    """
+    M, G, T = _kinematics(psi, theta, phi, u, psid, thetad, phid, ud, s, v, a, p, obstacle)
+    FtR, FtL = _tyre_forces(T[0], T[1], T[2], T[3], T[4], T[5], p[10], p[11], p[12], p[13])
+    q0, q1, q2, q3 = _generalized_accelerations(M, G, T[2], FtR, T[5], FtL)
+    return q0, q1, q2, q3, T[2], T[5]
+
+
+@_inline
+def _tyre_forces_pair(T, p, U, q):
+    """``_tyre_forces`` of two trailers (tyre inputs T, U as from ``_kinematics``; parameters p, q),
+    the four wheels interleaved step by step: four independent chains of library calls overlap."""
+    BaR = -p[10] * math.atan2(T[0], T[1])
+    BaL = -p[10] * math.atan2(T[3], T[4])
+    BbR = -q[10] * math.atan2(U[0], U[1])
+    BbL = -q[10] * math.atan2(U[3], U[4])
+    aR = math.atan(BaR)
+    aL = math.atan(BaL)
+    bR = math.atan(BbR)
+    bL = math.atan(BbL)
+    aR = math.atan(BaR - p[13] * (BaR - aR))
+    aL = math.atan(BaL - p[13] * (BaL - aL))
+    bR = math.atan(BbR - q[13] * (BbR - bR))
+    bL = math.atan(BbL - q[13] * (BbL - bL))
+    return (T[2] * p[12] * math.sin(p[11] * aR), T[5] * p[12] * math.sin(p[11] * aL),
+            U[2] * q[12] * math.sin(q[11] * bR), U[5] * q[12] * math.sin(q[11] * bL))
 
 
 @_jit
@@ -179,6 +222,100 @@ def _status(x, roll_limit, pitch_limit, yaw_limit):
     return OK
 
 
+@_inline
+def _deriv(x, a, p, obstacle):
+    """x_dot of the state tuple x (a tuple) and the wheel loads (F_R, F_L)."""
+    q0, q1, q2, q3, FR, FL = accelerations(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9],
+                                           a, p, obstacle)
+    return (x[4], x[5], x[6], x[7], q0, q1, q2, q3, x[9], a), FR, FL
+
+
+@_inline
+def _deriv_pair(x, a, p, obstacle, y, b, q, obstacle_b):
+    """``_deriv`` of two trailers (x, a, p, obstacle and y, b, q, obstacle_b), their library calls
+    interleaved stage by stage so that the two independent dependency chains overlap."""
+    Mx, Gx, Tx = _kinematics(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], a, p, obstacle)
+    My, Gy, Ty = _kinematics(y[0], y[1], y[2], y[3], y[4], y[5], y[6], y[7], y[8], y[9], b, q, obstacle_b)
+    FtRx, FtLx, FtRy, FtLy = _tyre_forces_pair(Tx, p, Ty, q)
+    x0, x1, x2, x3 = _generalized_accelerations(Mx, Gx, Tx[2], FtRx, Tx[5], FtLx)
+    y0, y1, y2, y3 = _generalized_accelerations(My, Gy, Ty[2], FtRy, Ty[5], FtLy)
+    return (x[4], x[5], x[6], x[7], x0, x1, x2, x3, x[9], a), (y[4], y[5], y[6], y[7], y0, y1, y2, y3, y[9], b)
+
+
+@_inline
+def _axpy(x, c, k):
+    """x + c * k on 10-tuples."""
+    return (x[0] + c * k[0], x[1] + c * k[1], x[2] + c * k[2], x[3] + c * k[3], x[4] + c * k[4],
+            x[5] + c * k[5], x[6] + c * k[6], x[7] + c * k[7], x[8] + c * k[8], x[9] + c * k[9])
+
+
+@_inline
+def _rk4_step(x, a, p, obstacle, dt):
+    """One classical RK4 step of the state tuple x: x + dt/6 (k1 + 2 k2 + 2 k3 + k4), summed in that
+    order. The four stages are a loop so that the machine code holds one copy of the right-hand side."""
+    h = 0.5 * dt
+    xs = ks = x
+    for stage in range(4):
+        k, _, _ = _deriv(xs, a, p, obstacle)
+        if stage == 0:
+            ks, xs = k, _axpy(x, h, k)
+        elif stage == 1:
+            ks, xs = _axpy(ks, 2.0, k), _axpy(x, h, k)
+        elif stage == 2:
+            ks, xs = _axpy(ks, 2.0, k), _axpy(x, dt, k)
+        else:
+            ks = _axpy(ks, 1.0, k)
+    return _axpy(x, dt / 6.0, ks)
+
+
+@_inline
+def _rk4_step_pair(x, a, p, obstacle, y, b, q, obstacle_b, dt):
+    """``_rk4_step`` of two trailers at once (``_deriv_pair``)."""
+    h = 0.5 * dt
+    xs = ks = x
+    ys = ls = y
+    for stage in range(4):
+        k, l = _deriv_pair(xs, a, p, obstacle, ys, b, q, obstacle_b)
+        if stage == 0:
+            ks, xs, ls, ys = k, _axpy(x, h, k), l, _axpy(y, h, l)
+        elif stage == 1:
+            ks, xs, ls, ys = _axpy(ks, 2.0, k), _axpy(x, h, k), _axpy(ls, 2.0, l), _axpy(y, h, l)
+        elif stage == 2:
+            ks, xs, ls, ys = _axpy(ks, 2.0, k), _axpy(x, dt, k), _axpy(ls, 2.0, l), _axpy(y, dt, l)
+        else:
+            ks, ls = _axpy(ks, 1.0, k), _axpy(ls, 1.0, l)
+    return _axpy(x, dt / 6.0, ks), _axpy(y, dt / 6.0, ls)
+
+
+@_jit
+def _run(x, a, p, obstacle, dt, step0, n_steps, roll_limit, pitch_limit, yaw_limit):
+    """RK4 steps step0 .. n_steps - 1 of the state tuple x; returns (x, status, steps taken in all),
+    stopping at the first step whose end state fails (``_status``)."""
+    for step in range(step0, n_steps):
+        x = _rk4_step(x, a, p, obstacle, dt)
+        status = _status(x, roll_limit, pitch_limit, yaw_limit)
+        if status != OK:
+            return x, status, step + 1
+    return x, OK, n_steps
+
+
+@_jit
+def _load_state(x, p):
+    """The state row x as a tuple (rigid hitch: u = u_d = 0, also in x)."""
+    if math.isinf(p[8]):  # rigid hitch: u stays exactly 0
+        x[3] = x[7] = 0.0
+    return (x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9])
+
+
+@_jit
+def _store_state(x, xt, status, a, p, obstacle, loads):
+    """x = xt; where status is OK, ``loads`` receives the wheel loads at that state."""
+    for i in range(N_STATE):
+        x[i] = xt[i]
+    if status == OK:
+        _, loads[0], loads[1] = _deriv(xt, a, p, obstacle)
+
+
 @_jit
 def _rk4_member(x, accel, p, obstacle, dt, n_steps, roll_limit, pitch_limit, yaw_limit, loads):
     """Advance one trailer n_steps RK4 steps in place; returns (status code, steps taken).
@@ -186,41 +323,60 @@ def _rk4_member(x, accel, p, obstacle, dt, n_steps, roll_limit, pitch_limit, yaw
     Stops at the first step whose end state fails (``_status``) and leaves x at that state.
     ``loads`` receives the wheel loads at the final state.
     """
-    if math.isinf(p[8]):  # rigid hitch: u stays exactly 0
-        x[3] = x[7] = 0.0
-    k1, k2, k3, k4, xs = np.empty(N_STATE), np.empty(N_STATE), np.empty(N_STATE), np.empty(N_STATE), np.empty(N_STATE)
-    for step in range(n_steps):
-        _derivative(x, accel, p, obstacle, k1)
-        for i in range(N_STATE):
-            xs[i] = x[i] + 0.5 * dt * k1[i]
-        _derivative(xs, accel, p, obstacle, k2)
-        for i in range(N_STATE):
-            xs[i] = x[i] + 0.5 * dt * k2[i]
-        _derivative(xs, accel, p, obstacle, k3)
-        for i in range(N_STATE):
-            xs[i] = x[i] + dt * k3[i]
-        _derivative(xs, accel, p, obstacle, k4)
-        for i in range(N_STATE):
-            x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-        status = _status(x, roll_limit, pitch_limit, yaw_limit)
-        if status != OK:
-            return status, step + 1
-    loads[0], loads[1] = _derivative(x, accel, p, obstacle, k1)  # loads at the final state
-    return OK, n_steps
+    xt, status, taken = _run(_load_state(x, p), accel, p, obstacle, dt, 0, n_steps, roll_limit, pitch_limit, yaw_limit)
+    _store_state(x, xt, status, accel, p, obstacle, loads)
+    return status, taken
+
+
+@_jit
+def _rk4_pair(x, y, accel_x, accel_y, p, q, obstacle_x, obstacle_y, dt, n_steps, roll_limit, pitch_limit, yaw_limit,
+              loads_x, loads_y):
+    """``_rk4_member`` of two trailers, stepped together (``_rk4_step_pair``) while both are OK; the
+    survivor of a failure continues alone. Same operations per trailer as ``_rk4_member``."""
+    xt, yt = _load_state(x, p), _load_state(y, q)
+    sx = sy = OK
+    step = 0
+    while step < n_steps and sx == OK and sy == OK:
+        xt, yt = _rk4_step_pair(xt, accel_x, p, obstacle_x, yt, accel_y, q, obstacle_y, dt)
+        step += 1
+        sx, sy = _status(xt, roll_limit, pitch_limit, yaw_limit), _status(yt, roll_limit, pitch_limit, yaw_limit)
+    nx = ny = step
+    if sx == OK:
+        xt, sx, nx = _run(xt, accel_x, p, obstacle_x, dt, step, n_steps, roll_limit, pitch_limit, yaw_limit)
+    if sy == OK:
+        yt, sy, ny = _run(yt, accel_y, q, obstacle_y, dt, step, n_steps, roll_limit, pitch_limit, yaw_limit)
+    _store_state(x, xt, sx, accel_x, p, obstacle_x, loads_x)
+    _store_state(y, yt, sy, accel_y, q, obstacle_y, loads_y)
+    return sx, nx, sy, ny
+
+
+@_jit
+def _params(pj):
+    return (pj[0], pj[1], pj[2], pj[3], pj[4], pj[5], pj[6], pj[7], pj[8], pj[9],
+            pj[10], pj[11], pj[12], pj[13], pj[14], pj[15], pj[16], pj[17], pj[18], pj[19])
 
 
 def _make_advance(parallel: bool):
     @numba.njit(cache=True, parallel=parallel, error_model="numpy")
     def advance(x, accel, p, obstacle, dt, n_steps, roll_limit, pitch_limit, yaw_limit, loads, status, steps):
-        for j in numba.prange(x.shape[0]):
-            if status[j] != OK:
-                steps[j] = 0
+        # members are stepped in pairs (j, j + 1) whose independent chains of library calls overlap
+        n = x.shape[0]
+        for i in numba.prange((n + 1) // 2):
+            j = 2 * i
+            if j + 1 < n and status[j] == OK and status[j + 1] == OK:
+                oa, ob = obstacle[j], obstacle[j + 1]
+                status[j], steps[j], status[j + 1], steps[j + 1] = _rk4_pair(
+                    x[j], x[j + 1], accel[j], accel[j + 1], _params(p[j]), _params(p[j + 1]),
+                    (oa[0], oa[1], oa[2], oa[3]), (ob[0], ob[1], ob[2], ob[3]), dt, n_steps,
+                    roll_limit, pitch_limit, yaw_limit, loads[j], loads[j + 1])
                 continue
-            pj, oj = p[j], obstacle[j]
-            params = (pj[0], pj[1], pj[2], pj[3], pj[4], pj[5], pj[6], pj[7], pj[8], pj[9],
-                      pj[10], pj[11], pj[12], pj[13], pj[14], pj[15], pj[16], pj[17], pj[18], pj[19])
-            status[j], steps[j] = _rk4_member(x[j], accel[j], params, (oj[0], oj[1], oj[2], oj[3]), dt,
-                                              n_steps, roll_limit, pitch_limit, yaw_limit, loads[j])
+            for jj in range(j, min(j + 2, n)):
+                if status[jj] != OK:
+                    steps[jj] = 0
+                    continue
+                oj = obstacle[jj]
+                status[jj], steps[jj] = _rk4_member(x[jj], accel[jj], _params(p[jj]), (oj[0], oj[1], oj[2], oj[3]),
+                                                    dt, n_steps, roll_limit, pitch_limit, yaw_limit, loads[jj])
 
     return advance
 
@@ -239,7 +395,15 @@ def advance(x, accel, params, obstacles, dt, n_steps, roll_limit, pitch_limit, y
     ``simulate`` call it.
     """
     kernel = _advance_parallel if x.shape[0] >= PARALLEL_THRESHOLD else _advance_serial
-    kernel(x, accel, params, obstacles, dt, int(n_steps), float(roll_limit), float(pitch_limit), float(yaw_limit), loads, status, steps)
+    kernel(x, accel, readonly(params), readonly(obstacles), dt, int(n_steps), float(roll_limit), float(pitch_limit),
+           float(yaw_limit), loads, status, steps)
+
+
+def readonly(a: np.ndarray) -> np.ndarray:
+    """A read-only view (no copy). The parallel kernels are passed their inputs this way: with
+    writable inputs numba's prange loops here ran no faster on 2 threads than on one (measured
+    1700x vs 3300x real time aggregate), presumably for possible aliasing with the outputs."""
+    return np.broadcast_to(a, a.shape)
 
 
 def step(x, accel, params, obstacles, dt, n_steps=1, roll_limit=math.pi / 3, pitch_limit=math.pi / 3,

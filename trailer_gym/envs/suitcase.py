@@ -122,6 +122,29 @@ def _observables(Y, modes, accel, P, O, out):
         out[j, 6], out[j, 7] = nR, nL
 
 
+RAW_COLUMNS = ("psi", "theta", "phi", "omega_x", "omega_y", "omega_z", "v", "v_des", "right_down", "left_down")
+
+
+@numba.njit(cache=True)
+def _fill_observations(obs, Y, v_des, modes, pitch0, index, scale, bound, out):
+    """out[j, i] = RAW_COLUMNS[index[i]] / scale[i], finite and clipped to +-bound."""
+    for j in range(Y.shape[0]):
+        for i in range(index.shape[0]):
+            k = index[i]
+            if k < 6:
+                value = obs[j, k] - (pitch0 if k == 1 else 0.0)
+            elif k == 6:
+                value = Y[j, 8]
+            elif k == 7:
+                value = v_des[j]
+            else:
+                value = float((modes[j] >> (k - 8)) & 1)
+            value /= scale[i]
+            if not math.isfinite(value):
+                value = 0.0
+            out[j, i] = min(max(value, -bound), bound)
+
+
 class SuitcaseTask:
     OBS_FULL = ("psi", "theta", "phi", "omega_x", "omega_y", "omega_z", "v", "v_des", "right_down", "left_down")
     OBS_SENSORS = ("omega_x", "omega_z", "phi", "psi", "v", "v_des")
@@ -158,12 +181,12 @@ class SuitcaseTask:
         _observables(self.Y, self.modes, self.accel, self.params, self.O, self._obs)
 
     def observe(self) -> np.ndarray:
-        o = self._obs
-        cols = {"psi": o[:, 0], "theta": o[:, 1] - self.config.vehicle.pitch0, "phi": o[:, 2], "omega_x": o[:, 3],
-                "omega_y": o[:, 4], "omega_z": o[:, 5], "v": self.Y[:, 8], "v_des": self.v_des,
-                "right_down": (self.modes & 1).astype(float), "left_down": ((self.modes >> 1) & 1).astype(float)}
-        obs = np.stack([cols[k] for k in self.obs_names], axis=1) / self._scales
-        return np.clip(np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0), -OBS_BOUND, OBS_BOUND).astype(np.float32)
+        raw = {n: i for i, n in enumerate(RAW_COLUMNS)}
+        index = np.array([raw[n] for n in self.obs_names])
+        out = np.empty((self.n, len(index)), dtype=np.float32)
+        _fill_observations(self._obs, self.Y, self.v_des, self.modes, self.config.vehicle.pitch0, index,
+                           self._scales, OBS_BOUND, out)
+        return out
 
     def reset_member(self, i: int, rng: np.random.Generator, options: dict | None) -> None:
         cfg = self.config

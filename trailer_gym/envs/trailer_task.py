@@ -161,6 +161,29 @@ def lateral_velocities(x, p, out):
         out[j] = _lateral_velocity_of_C(x[j], p[j])
 
 
+RAW_COLUMNS = ("psi", "theta", "phi", "u", "psi_d", "theta_d", "phi_d", "u_d", "s", "v", "v_des", "a_lat", "c1")
+
+
+@numba.njit(cache=True)
+def _fill_observations(x, v_des, a_lat, params, c1_min, c1_max, index, scale, bound, out):
+    """out[j, i] = RAW_COLUMNS[index[i]] / scale[i], finite and clipped to +-bound."""
+    for j in range(x.shape[0]):
+        for i in range(index.shape[0]):
+            k = index[i]
+            if k < 10:
+                value = x[j, k]
+            elif k == 10:
+                value = v_des[j]
+            elif k == 11:
+                value = a_lat[j]
+            else:
+                value = (params[j, 9] - c1_min) / (c1_max - c1_min)
+            value /= scale[i]
+            if not math.isfinite(value):  # only a member whose episode has just ended can get here
+                value = 0.0
+            out[j, i] = min(max(value, -bound), bound)
+
+
 class TrailerTask:
     """n trailers under one TrailerTaskConfig (see module docstring)."""
 
@@ -181,7 +204,7 @@ class TrailerTask:
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
 
     # ------------------------------------------------------------------ spaces and observations
-    OBS_FULL = ("psi", "theta", "phi", "u", "psi_d", "theta_d", "phi_d", "u_d", "v", "v_des", "c1")
+    OBS_FULL = ("psi", "theta", "phi", "u", "psi_d", "theta_d", "phi_d", "u_d", "v", "v_des", "c1")  # see RAW_COLUMNS
     OBS_SENSORS = ("psi_d", "phi_d", "a_lat", "psi", "v", "v_des", "c1")
     SCALES = {"psi": 0.1, "theta": 0.05, "phi": 0.1, "u": 0.05, "psi_d": 0.5, "theta_d": 0.5, "phi_d": 0.5,
               "u_d": 0.25, "v": 10.0, "v_des": 10.0, "a_lat": 5.0, "c1": 1.0}
@@ -196,14 +219,15 @@ class TrailerTask:
         return gym.spaces.Box(-OBS_BOUND, OBS_BOUND, shape=(k,), dtype=np.float32)
 
     def observe(self) -> np.ndarray:
+        if not hasattr(self, "_obs_index"):
+            raw = {n: i for i, n in enumerate(RAW_COLUMNS)}
+            self._obs_index = np.array([raw[n] for n in self.obs_names])
+            self._obs_scale = np.array([self.SCALES[n] for n in self.obs_names])
+            self._obs = np.empty((self.n, len(self.obs_names)), dtype=np.float32)
         cfg = self.config
-        cols = {"psi": self.x[:, 0], "theta": self.x[:, 1], "phi": self.x[:, 2], "u": self.x[:, 3],
-                "psi_d": self.x[:, 4], "theta_d": self.x[:, 5], "phi_d": self.x[:, 6], "u_d": self.x[:, 7],
-                "v": self.x[:, 9], "v_des": self.v_des, "a_lat": self.a_lat,
-                "c1": (self.params[:, 9] - cfg.c1_min) / (cfg.c1_max - cfg.c1_min)}
-        obs = np.stack([cols[n] / self.SCALES[n] for n in self.obs_names], axis=1).astype(np.float32)
-        # a diverged member has ended already; beyond the bound the vehicle has long failed
-        return np.clip(np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0), -OBS_BOUND, OBS_BOUND)
+        _fill_observations(self.x, self.v_des, self.a_lat, self.params, cfg.c1_min, cfg.c1_max, self._obs_index,
+                           self._obs_scale, OBS_BOUND, self._obs)
+        return self._obs.copy()
 
     # ------------------------------------------------------------------ episodes
     def reset_member(self, i: int, rng: np.random.Generator, options: dict | None) -> None:
@@ -265,8 +289,21 @@ class TrailerTask:
             self._terms = np.zeros((self.n, len(REWARD_TERMS)))
             self._out = np.zeros((self.n, 3))  # load transfer ratio, hitch force, failed flag
             self._reward = np.zeros(self.n)
-        _task_step(self.x, self.params, self.obstacles, self.v_des, actions[:, 0], active, self._k, self.accel,
-                   self.loads, self.a_lat, self.status, self._steps, self._terms, self._reward, self._out)
+            # read-only views share memory: they see every in-place update of the arrays
+            self._readonly = {name: core.readonly(getattr(self, attr)) for name, attr in
+                              (("params", "params"), ("obstacles", "obstacles"), ("v_des", "v_des"), ("k", "_k"))}
+        if self.config.task == "damper":  # the action sets the damper of eq. (6)'s hitch force
+            c1 = self.config.c1_min + 0.5 * (actions[:, 0] + 1.0) * (self.config.c1_max - self.config.c1_min)
+            self.params[:, 9] = np.where(active, c1, self.params[:, 9])
+        act = actions[:, 0]
+        if self.n >= core.PARALLEL_THRESHOLD:  # read-only inputs let the parallel kernel scale (core.readonly)
+            ro = self._readonly
+            _task_step_parallel(self.x, ro["params"], ro["obstacles"], ro["v_des"], core.readonly(act),
+                                core.readonly(active), ro["k"], self.accel, self.loads, self.a_lat, self.status,
+                                self._steps, self._terms, self._reward, self._out)
+        else:
+            _task_step_serial(self.x, self.params, self.obstacles, self.v_des, act, active, self._k, self.accel,
+                              self.loads, self.a_lat, self.status, self._steps, self._terms, self._reward, self._out)
         failed = self._out[:, 2] > 0
         self._failed = failed
         return self._reward.copy(), failed
@@ -315,8 +352,7 @@ def _task_step_body(x, params, obstacles, v_des, act, active, k, accel, loads, a
             v_next = min(max(v + acc * control_dt, min_speed), v_des[j] + margin)
             accel[j] = (v_next - v) / control_dt  # the speed stays within the limits
         else:
-            accel[j] = 0.0
-            params[j, 9] = c1_min + 0.5 * (a + 1.0) * (c1_max - c1_min)
+            accel[j] = 0.0  # the damper task: c1 (params[j, 9]) was set from the action before the call
         p = params[j]
         pt = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9],
               p[10], p[11], p[12], p[13], p[14], p[15], p[16], p[17], p[18], p[19])
@@ -359,7 +395,3 @@ def _task_step_body(x, params, obstacles, v_des, act, active, k, accel, loads, a
 _task_step_serial = numba.njit(cache=True)(_task_step_body)
 _task_step_parallel = numba.njit(cache=True, parallel=True)(_task_step_body)
 
-
-def _task_step(*args):
-    kernel = _task_step_parallel if args[0].shape[0] >= core.PARALLEL_THRESHOLD else _task_step_serial
-    kernel(*args)
