@@ -383,7 +383,7 @@ def _make_advance(parallel: bool):
 
 _advance_serial = _make_advance(False)
 _advance_parallel = _make_advance(True)
-PARALLEL_THRESHOLD = 8  # below this batch size threads cost more than they save
+PARALLEL_THRESHOLD = 32  # below this batch size the threads cost more than they save (and suffer most on a busy machine)
 
 
 def advance(x, accel, params, obstacles, dt, n_steps, roll_limit, pitch_limit, yaw_limit, loads, status, steps):
