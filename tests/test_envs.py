@@ -229,3 +229,25 @@ def test_sb3_subproc_vec_env_runs_the_envs():
         assert obs.shape == (2, 10) and np.all(np.isfinite(reward))
     finally:
         env.close()
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_parallel_vector_env_equals_single_envs(env_id):
+    """40 members take the parallel kernels (>= 32): still equal to single envs step for step."""
+    n = 40
+    native = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **EVENTFUL[env_id])
+    singles = [gym.make(env_id, **EVENTFUL[env_id]) for _ in range(n)]
+    obs = native.reset(seed=3)[0]
+    np.testing.assert_array_equal(obs, np.stack([e.reset(seed=3 + i)[0] for i, e in enumerate(singles)]))
+    rng = np.random.default_rng(0)
+    for _ in range(15):
+        a = rng.uniform(-1, 1, (n, 1)).astype(np.float32)
+        o, r, term, trunc, _ = native.step(a)
+        ref = [e.step(a[i]) for i, e in enumerate(singles)]
+        done = term | trunc
+        for i, (oi, ri, ti, tri, _) in enumerate(ref):
+            if not done[i]:
+                np.testing.assert_array_equal(o[i], oi)
+            assert r[i] == ri and term[i] == ti
+        if done.any():
+            break

@@ -69,11 +69,13 @@ def test_mirror_symmetry(params, rigid):
 
 def test_batch_equals_single(params):
     rng = np.random.default_rng(7)
-    plist = [params, params.replace(k1=math.inf, k=75000.0, c=0.0)] + [random_params(rng, rigid=i == 2) for i in range(10)]
+    # 36 members: above PARALLEL_THRESHOLD, so the parallel kernel is compared with the serial one
+    plist = [params, params.replace(k1=math.inf, k=75000.0, c=0.0)] + [random_params(rng, rigid=i % 5 == 2)
+                                                                         for i in range(34)]
     x0 = np.stack([initial_state(rng.uniform(8, 30), phi=rng.uniform(-0.1, 0.1), psi=rng.uniform(-0.05, 0.05))
                    for _ in plist])
     obstacles = [None, Obstacle(0.1)] + [Obstacle(rng.uniform(0.02, 0.2), side=rng.choice(["left", "right"]),
-                                                  distance=rng.uniform(1, 20)) for _ in range(10)]
+                                                  distance=rng.uniform(1, 20)) for _ in range(34)]
     batch = simulate_batch(plist, 6.0, x0=x0, obstacle=obstacles)
     for p, x, o, b in zip(plist, x0, obstacles, batch):
         single = simulate(p, 6.0, x0=x, obstacle=o)
