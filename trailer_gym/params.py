@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ._validation import require, require_rigid_body_inertia
+
 FIG5 = "paper Fig. 5"
 
 
@@ -97,18 +99,10 @@ class TrailerParams:
         self._require("f", lambda x: math.isfinite(x) and x > -self.h, f"> -h = {-self.h} m (C above the road)")
         if self.eps_force is not None:
             self._require("eps_force", lambda x: math.isfinite(x) and x > 0, "a finite number > 0 or None")
-        tx, ty, tz = self.theta_x, self.theta_y, self.theta_z
-        if not (tx + ty >= tz and ty + tz >= tx and tz + tx >= ty):
-            raise ValueError(
-                "TrailerParams.theta_x, theta_y, theta_z must satisfy the triangle inequalities of a rigid "
-                f"body's principal inertias, got {tx}, {ty}, {tz} kg m^2"
-            )
+        require_rigid_body_inertia(self)
 
     def _require(self, name: str, ok, allowed: str) -> None:
-        value = getattr(self, name)
-        if not ok(value):
-            unit = next(f_.metadata["unit"] for f_ in dataclasses.fields(self) if f_.name == name)
-            raise ValueError(f"TrailerParams.{name} must be {allowed} [{unit}], got {value!r}")
+        require(self, name, ok, allowed)
 
     # derived quantities
     @property

@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._validation import require, require_rigid_body_inertia
+
 CABIN = "cabin-size case 55 x 40 x 20 cm, 10 kg (module docstring)"
 
 
@@ -82,16 +84,10 @@ class SuitcaseParams:
         self._require("e", lambda x: math.isfinite(x) and -self.l < x < self.l, f"in (-l, l) = ({-self.l}, {self.l}) m")
         self._require("f", math.isfinite, "finite")
         self._require("restitution", lambda x: 0.0 <= x <= 1.0, "in [0, 1]")
-        tx, ty, tz = self.theta_x, self.theta_y, self.theta_z
-        if not (tx + ty >= tz and ty + tz >= tx and tz + tx >= ty):
-            raise ValueError("SuitcaseParams.theta_x, theta_y, theta_z must satisfy the triangle inequalities "
-                             f"of a rigid body's principal inertias, got {tx}, {ty}, {tz} kg m^2")
+        require_rigid_body_inertia(self)
 
     def _require(self, name: str, ok, allowed: str) -> None:
-        value = getattr(self, name)
-        if not ok(value):
-            unit = next(f_.metadata["unit"] for f_ in dataclasses.fields(self) if f_.name == name)
-            raise ValueError(f"SuitcaseParams.{name} must be {allowed} [{unit}], got {value!r}")
+        require(self, name, ok, allowed)
 
     @property
     def pitch0(self) -> float:
