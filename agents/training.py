@@ -287,7 +287,7 @@ def train(env_id: str = DEFAULT_ENV, algo: str = "ppo", timesteps: int | None = 
         model = cls.load(str(resume), env=venv, tensorboard_log=str(run / "tb"))
         model.set_random_seed(seed)
         buffer = resume.with_name(resume.name.replace("_steps.zip", "_steps.pkl").replace("rl_model_", "rl_model_replay_buffer_"))
-        if hasattr(model, "load_replay_buffer") and buffer.exists():
+        if hasattr(model, "load_replay_buffer") and buffer != resume and buffer.exists():  # checkpoints only
             model.load_replay_buffer(str(buffer))
         remaining = max(0, hp["n_timesteps"] - model.num_timesteps)
     else:

@@ -15,20 +15,20 @@ trailer_gym/TrailerSpeed-v0:
   ent_coef: 'auto'
   policy_kwargs: "dict(log_std_init=-1.0, net_arch=[256, 256])"
 
-trailer_gym/TrailerHitchDamper-v0:
-  n_envs: 1
-  n_timesteps: !!float 1e5
+trailer_gym/TrailerHitchDamper-v0:  # agents/trained/TrailerHitchDamper-v0 (held-out -7.13 +- 2.9)
+  n_envs: 8
+  n_timesteps: !!float 1.05e5
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
-  learning_rate: !!float 1e-3
+  learning_rate: !!float 5e-4
   buffer_size: 200000
   batch_size: 256
   learning_starts: 2000
-  gamma: 0.98
+  gamma: 0.99
   tau: 0.01
-  train_freq: 8
-  gradient_steps: 8
-  ent_coef: 'auto'
+  train_freq: 1
+  gradient_steps: 2
+  ent_coef: 'auto_0.01'
   policy_kwargs: "dict(log_std_init=-1.0, net_arch=[256, 256])"
 
 trailer_gym/SuitcaseSpeed-v0:
