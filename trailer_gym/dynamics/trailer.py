@@ -33,7 +33,7 @@ OK, ROLLED_OVER, PITCHED_OVER, JACKKNIFED, DIVERGED = 0, 1, 2, 3, 4
 STATUS_NAMES = ("ok", "rolled_over", "pitched_over", "jackknifed", "diverged")
 
 _KERNEL_PARAMS = ("l", "b", "e", "f", "h", "m", "k", "c", "k1", "c1", "B", "C", "D", "E",
-                  "theta_x", "theta_y", "theta_z", "g", "eps", "eps_force")  # unpacked by index in rhs_into
+                  "theta_x", "theta_y", "theta_z", "g", "eps", "eps_force")  # unpacked by position in the kernel
 if PARAM_NAMES != _KERNEL_PARAMS or any(g.EOM_TERMS_ARGS[-10:] != _KERNEL_PARAMS[:6] + _KERNEL_PARAMS[14:18] for g in (_g3, _g4)):
     raise ImportError("generated trailer modules do not match the parameter order; regenerate them")
 

@@ -173,6 +173,11 @@ class SuitcaseTask:
         names = self.OBS_FULL if config.obs_mode == "full" else self.OBS_SENSORS
         self.obs_names = names
         self._scales = np.array([self.SCALES[k] for k in names])
+        raw = {name: i for i, name in enumerate(RAW_COLUMNS)}
+        self._obs_index = np.array([raw[name] for name in names])
+        self._reward_constants = np.array([config.w_progress, config.w_roll, config.roll_ref, config.w_yaw_rate,
+                                           config.yaw_rate_ref, config.w_effort, config.max_brake,
+                                           config.termination_penalty])
         self.observation_space = gym.spaces.Box(-OBS_BOUND, OBS_BOUND, shape=(len(names),), dtype=np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
         self._refresh()
@@ -181,10 +186,8 @@ class SuitcaseTask:
         _observables(self.Y, self.modes, self.accel, self.params, self.O, self._obs)
 
     def observe(self) -> np.ndarray:
-        raw = {n: i for i, n in enumerate(RAW_COLUMNS)}
-        index = np.array([raw[n] for n in self.obs_names])
-        out = np.empty((self.n, len(index)), dtype=np.float32)
-        _fill_observations(self._obs, self.Y, self.v_des, self.modes, self.config.vehicle.pitch0, index,
+        out = np.empty((self.n, len(self._obs_index)), dtype=np.float32)
+        _fill_observations(self._obs, self.Y, self.v_des, self.modes, self.config.vehicle.pitch0, self._obs_index,
                            self._scales, OBS_BOUND, out)
         return out
 
@@ -237,10 +240,8 @@ class SuitcaseTask:
             self.Y[bad] = np.nan_to_num(self.Y[bad], nan=0.0, posinf=0.0, neginf=0.0)
             self.Y[bad, 0] = 1.0
         self._refresh()
-        k = np.array([cfg.w_progress, cfg.w_roll, cfg.roll_ref, cfg.w_yaw_rate, cfg.yaw_rate_ref, cfg.w_effort,
-                      cfg.max_brake, cfg.termination_penalty])
-        _rewards(self.Y, self._obs, self.accel, self.v_des, failed, active, self._events, self._n_events, k,
-                 self._terms, self._reward, self._impacts)
+        _rewards(self.Y, self._obs, self.accel, self.v_des, failed, active, self._events, self._n_events,
+                 self._reward_constants, self._terms, self._reward, self._impacts)
         self._failed = failed
         return self._reward.copy(), failed.copy()
 

@@ -183,9 +183,3 @@ class TrailerHitchDamperVectorEnv(_TrailerVectorEnv):
     """Native vector version of `TrailerHitchDamperEnv`."""
 
     _env_id, _defaults = "TrailerHitchDamper-v0", _DAMPER_DEFAULTS
-
-
-def default_config(env_id: str) -> TrailerTaskConfig:
-    return _config(env_id, _SPEED_DEFAULTS if "Speed" in env_id else _DAMPER_DEFAULTS, {})
-
-

@@ -155,12 +155,6 @@ def _lateral_velocity_of_C(x, p):
     return -sps * vX + cps * vY
 
 
-@numba.njit(cache=True)
-def lateral_velocities(x, p, out):
-    for j in range(x.shape[0]):
-        out[j] = _lateral_velocity_of_C(x[j], p[j])
-
-
 RAW_COLUMNS = ("psi", "theta", "phi", "u", "psi_d", "theta_d", "phi_d", "u_d", "s", "v", "v_des", "a_lat", "c1")
 
 
@@ -202,6 +196,18 @@ class TrailerTask:
         self._d0 = np.zeros(n)
         self.observation_space = self._observation_space()
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+        raw = {name: i for i, name in enumerate(RAW_COLUMNS)}
+        self._obs_index = np.array([raw[name] for name in self.obs_names])
+        self._obs_scale = np.array([self.SCALES[name] for name in self.obs_names])
+        self._obs = np.empty((n, len(self.obs_names)), dtype=np.float32)
+        self._k = self._constants()
+        self._terms = np.zeros((n, len(REWARD_TERMS)))
+        self._out = np.zeros((n, 3))  # load transfer ratio, hitch force, failed flag
+        self._reward = np.zeros(n)
+        self._failed = np.zeros(n, dtype=bool)
+        # read-only views share memory: they see every in-place update of the arrays
+        self._readonly = {name: core.readonly(getattr(self, attr)) for name, attr in
+                          (("params", "params"), ("obstacles", "obstacles"), ("v_des", "v_des"), ("k", "_k"))}
 
     # ------------------------------------------------------------------ spaces and observations
     OBS_FULL = ("psi", "theta", "phi", "u", "psi_d", "theta_d", "phi_d", "u_d", "v", "v_des", "c1")  # see RAW_COLUMNS
@@ -219,11 +225,6 @@ class TrailerTask:
         return gym.spaces.Box(-OBS_BOUND, OBS_BOUND, shape=(k,), dtype=np.float32)
 
     def observe(self) -> np.ndarray:
-        if not hasattr(self, "_obs_index"):
-            raw = {n: i for i, n in enumerate(RAW_COLUMNS)}
-            self._obs_index = np.array([raw[n] for n in self.obs_names])
-            self._obs_scale = np.array([self.SCALES[n] for n in self.obs_names])
-            self._obs = np.empty((self.n, len(self.obs_names)), dtype=np.float32)
         cfg = self.config
         _fill_observations(self.x, self.v_des, self.a_lat, self.params, cfg.c1_min, cfg.c1_max, self._obs_index,
                            self._obs_scale, OBS_BOUND, self._obs)
@@ -284,14 +285,6 @@ class TrailerTask:
             cfg.yaw_rate_ref, cfg.hitch_ref, cfg.hitch_force_ref])
 
     def step(self, actions: np.ndarray, active: np.ndarray):
-        if not hasattr(self, "_k"):
-            self._k = self._constants()
-            self._terms = np.zeros((self.n, len(REWARD_TERMS)))
-            self._out = np.zeros((self.n, 3))  # load transfer ratio, hitch force, failed flag
-            self._reward = np.zeros(self.n)
-            # read-only views share memory: they see every in-place update of the arrays
-            self._readonly = {name: core.readonly(getattr(self, attr)) for name, attr in
-                              (("params", "params"), ("obstacles", "obstacles"), ("v_des", "v_des"), ("k", "_k"))}
         if self.config.task == "damper":  # the action sets the damper of eq. (6)'s hitch force
             c1 = self.config.c1_min + 0.5 * (actions[:, 0] + 1.0) * (self.config.c1_max - self.config.c1_min)
             self.params[:, 9] = np.where(active, c1, self.params[:, 9])

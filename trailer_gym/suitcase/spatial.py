@@ -461,12 +461,6 @@ def _rk4_t(y, k1, mode, h, a_long, a_lat, p, obstacle):
     return (o[0] / norm, o[1] / norm, o[2] / norm, o[3] / norm, o[4], o[5], o[6], o[7], o[8], o[9], o[10])
 
 
-@_jit
-def _rk4(y, mode, h, a_long, a_lat, p, obstacle):
-    yt = _to_tuple(y)
-    return _to_array(_rk4_t(yt, _rate(yt, mode, a_long, a_lat, p, obstacle), mode, h, a_long, a_lat, p, obstacle))
-
-
 # ---------------------------------------------------------------- events
 N_EVENT_FUNCS = 8  # impact R, impact L, lift-off R, lift-off L, kink entry, kink exit, overturn, stick
 
@@ -527,17 +521,6 @@ def _event_value(y, mode, i, a_long, a_lat, p, obstacle):
     if (i == 2 or i == 3) and (mode & (1 << (i - 2))):
         normals = _dynamics(y, mode, a_long, a_lat, p, obstacle, geo)[1]
     return _event_values_geo(y, mode, p, obstacle, geo, normals)[i]
-
-
-@_jit
-def _event_values(y, mode, a_long, a_lat, p, obstacle):
-    geo = _geometry(y, p, obstacle)
-    normals = _dynamics(y, mode, a_long, a_lat, p, obstacle, geo)[1]
-    v = _event_values_geo(y, mode, p, obstacle, geo, normals)
-    vals = np.empty(N_EVENT_FUNCS)
-    for i in range(N_EVENT_FUNCS):
-        vals[i] = v[i]
-    return vals
 
 
 @_jit
