@@ -34,7 +34,7 @@ bench: $(STAMP)
 	$(PY) bench/fuzz_envs.py --steps 1e6
 
 regenerate: $(STAMP)  ## rewrite the generated equations of motion
-	$(PY) -m trailer_gym.derivation
+	$(PY) -m trailer_gym.trailer.derivation
 
 clean:
 	rm -rf $(VENV) .pytest_cache

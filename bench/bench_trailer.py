@@ -3,7 +3,7 @@
     python bench/bench_trailer.py [--repeats 7] [--batch 256]
 
 For the 4-DoF default trailer and the rigid-hitch 3-DoF model, each crossing an obstacle, it prints
-the raw kernel (``trailer_gym.dynamics.trailer.step``: no records) and the user API (``simulate``
+the raw kernel (``trailer_gym.trailer.kernel.step``: no records) and the user API (``simulate``
 for one trailer, ``simulate_batch`` for the batch, both with their default records every 10 ms),
 and the API's speed as a ratio of the kernel's in the same run. One trailer runs the serial kernel,
 the batch the parallel one (aggregate over members).
@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from trailer_gym import Obstacle, TrailerParams, initial_state, simulate, simulate_batch
-from trailer_gym.dynamics import trailer as core
+from trailer_gym.trailer import kernel as core
 
 DT = 1e-3
 OBSTACLE = Obstacle(0.05, distance=5.0)

@@ -21,7 +21,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # the repo root holds agents/
 
-from agents.training import make_vec  # noqa: E402
+from trailer_gym.rl.training import make_vec  # noqa: E402
 
 IDS = ["trailer_gym/TrailerSpeed-v0", "trailer_gym/TrailerHitchDamper-v0", "trailer_gym/SuitcaseSpeed-v0"]
 SETTINGS = dict(n_steps=256, batch_size=256, n_epochs=10, learning_rate=3e-4, gamma=0.99, gae_lambda=0.95,

@@ -16,8 +16,8 @@ pytest.importorskip("stable_baselines3")
 pytest.importorskip("torch")
 
 import trailer_gym as tg  # noqa: E402
-from agents.baselines import BrakeOnSway, LQRDamper, damper_model, lqr_gain, make_baseline  # noqa: E402
-from agents.sb3_vec_env import NativeVecEnv  # noqa: E402
+from trailer_gym.rl.baselines import BrakeOnSway, LQRDamper, damper_model, lqr_gain, make_baseline  # noqa: E402
+from trailer_gym.rl.sb3_vec_env import NativeVecEnv  # noqa: E402
 from stable_baselines3.common.vec_env import DummyVecEnv  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -178,7 +178,7 @@ def test_train_smoke_then_evaluate(tmp_path):
 
 
 def test_seeded_training_is_deterministic(tmp_path):
-    from agents.training import train
+    from trailer_gym.rl.training import train
 
     params = []
     for k in range(2):

@@ -9,9 +9,10 @@ import math
 import numpy as np
 import pytest
 
-from trailer_gym import TrailerParams, analysis
-from trailer_gym.dynamics import trailer as kernel
-from trailer_gym.dynamics.road import NO_OBSTACLE
+from trailer_gym import TrailerParams
+from trailer_gym.trailer import analysis
+from trailer_gym.trailer import kernel as kernel
+from trailer_gym.trailer.road import NO_OBSTACLE
 
 FIG7A = TrailerParams(k=75000.0)  # the seed paper's Fig. 7a trailer: supercritical lower edge near 7.7 m/s
 SUBCRITICAL = TrailerParams(e=-0.5, f=0.25)  # low, rear-loaded centre of mass: subcritical near 4.45 m/s

@@ -10,11 +10,11 @@ import pytest
 sp = pytest.importorskip("sympy")
 
 from conftest import random_params  # noqa: E402
-from trailer_gym.derivation import codegen  # noqa: E402
-from trailer_gym.derivation.trailer import (  # noqa: E402
+from trailer_gym.trailer.derivation import codegen  # noqa: E402
+from trailer_gym.trailer.derivation.trailer import (  # noqa: E402
     FORCE_PARAMS, KINEMATIC_PARAMS, WHEELS, derive_kinematics, generalized_forces, linear_mck)
-from trailer_gym.dynamics import trailer as core  # noqa: E402
-from trailer_gym.dynamics.road import NO_OBSTACLE  # noqa: E402
+from trailer_gym.trailer import kernel as core  # noqa: E402
+from trailer_gym.trailer.road import NO_OBSTACLE  # noqa: E402
 
 pytestmark = pytest.mark.slow
 
@@ -32,7 +32,7 @@ def test_regenerating_reproduces_the_committed_files(model):
     stamped = re.search(r"sympy (\S+);", committed).group(1)
     if stamped != sp.__version__:
         pytest.skip(f"generated with sympy {stamped}, installed {sp.__version__}: printed text may differ")
-    assert codegen.render(rigid) == committed, "stale generated code: run python -m trailer_gym.derivation"
+    assert codegen.render(rigid) == committed, "stale generated code: run python -m trailer_gym.trailer.derivation"
 
 
 def _random_state(rng, n):
@@ -43,7 +43,7 @@ def _random_state(rng, n):
 
 def test_generated_terms_match_the_symbolic_expressions(model):
     rigid, kin = model
-    gen = importlib.import_module(f"trailer_gym.dynamics._generated.{codegen.module_name(rigid)}")
+    gen = importlib.import_module(f"trailer_gym.trailer._generated.{codegen.module_name(rigid)}")
     S = kin.sym
     names = [name for name, _ in codegen.eom_outputs(kin)]
     assert tuple(names) == gen.EOM_TERMS_OUTPUTS

@@ -38,7 +38,7 @@ def test_only_option_and_return_value(tmp_path):
 
 def test_scenarios_are_what_the_figures_claim():
     """Fig. 6 is linearly unstable (growing rocking); Fig. 7a's k has a linear instability window."""
-    from trailer_gym import analysis
+    from trailer_gym.trailer import analysis
 
     p6 = figures.fig6_params()
     assert math.isinf(p6.k1) and p6.k == 75000.0

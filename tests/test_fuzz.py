@@ -5,8 +5,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from trailer_gym import Obstacle, TrailerParams, initial_state, simulate
-from trailer_gym.analysis import rk4_stable_dt
-from trailer_gym.dynamics import trailer as core
+from trailer_gym.trailer.analysis import rk4_stable_dt
+from trailer_gym.trailer import kernel as core
 
 FAILURES = set(core.STATUS_NAMES) - {"ok"}  # every cause a run may end with (hitch_overtravel, stopped included)
 

@@ -16,8 +16,9 @@ import math
 import numpy as np
 import pytest
 
-from trailer_gym import TrailerParams, analysis
-from trailer_gym.hopf import lyapunov_coefficient
+from trailer_gym import TrailerParams
+from trailer_gym.trailer import analysis
+from trailer_gym.trailer.hopf import lyapunov_coefficient
 
 
 def _normal_form(w, a, b):

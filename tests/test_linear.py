@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 from conftest import random_params
-from trailer_gym import TrailerParams, analysis
-from trailer_gym.dynamics import trailer as core
-from trailer_gym.dynamics.road import NO_OBSTACLE
+from trailer_gym import TrailerParams
+from trailer_gym.trailer import analysis
+from trailer_gym.trailer import kernel as core
+from trailer_gym.trailer.road import NO_OBSTACLE
 
 
 def corrected_paper_matrices(p: TrailerParams, v: float):
@@ -119,7 +120,7 @@ def test_rigid_hitch_removes_the_speed_window(params):
 
 
 def test_calibration_reproduces_the_default_inertias(params):
-    from trailer_gym.calibration import calibrate
+    from trailer_gym.trailer.calibration import calibrate
 
     result = calibrate()
     for name, value in result.items():

@@ -54,7 +54,8 @@ KILL_AFTER = 2.5  # [s]
 
 
 def chart(executor=None, long=False):
-    from trailer_gym import TrailerParams, sweeps
+    from trailer_gym import TrailerParams
+    from trailer_gym.trailer import sweeps
 
     (xn, xs), (yn, ys) = CHART["x"], CHART["y"]
     kw = {**CHART["kw"], "t_settle": LONG_T} if long else CHART["kw"]
@@ -76,7 +77,7 @@ def inside(out: Path) -> None:
     import psutil
     import ray
 
-    from trailer_gym import sweeps
+    from trailer_gym.trailer import sweeps
     from trailer_gym.scale import RayExecutor
 
     t0 = time.time()
@@ -249,7 +250,7 @@ def test_search_space_and_zoo_output(tmp_path):
     entry = yaml.safe_load(out.read_text())["trailer_gym/TrailerSpeed-v0"]
     assert entry["learning_rate"] == 1e-4 and entry["n_steps"] == 512 and entry["policy"] == "MlpPolicy"
     sys.path.insert(0, str(REPO))
-    from agents.training import load_hyperparams
+    from trailer_gym.rl.training import load_hyperparams
 
     hp = load_hyperparams("ppo", "trailer_gym/TrailerSpeed-v0", path=out)  # what train.py -conf reads
     assert hp["n_steps"] == 512 and hp["batch_size"] == 256
@@ -340,7 +341,7 @@ def test_two_node_loopback_cluster(tmp_path):
     assert new_attempts and not {a.rsplit(".", 2)[0] for a in new_attempts} & set(first), context
     # every run folder complete and equal to a serial train.py run with the same seed
     sys.path.insert(0, str(REPO))
-    from agents.training import main as train_main
+    from trailer_gym.rl.training import main as train_main
 
     runs = tmp_path / "sweeps/tiny/runs"
     for env_id in ENVS:
@@ -390,7 +391,7 @@ def test_hpo_on_loopback_ray(tmp_path):
     assert entry["learning_rate"] == float(winner["learning_rate"]) and entry["n_envs"] == 4
     assert entry["policy"] == "MlpPolicy" and entry["n_steps"] == int(winner["n_steps"])
     sys.path.insert(0, str(REPO))
-    from agents.training import main as train_main
+    from trailer_gym.rl.training import main as train_main
 
     run = train_main(["--env", "TrailerSpeed-v0", "--algo", "ppo", "-conf", str(best_file), "--timesteps", "512",
                       "--eval-freq", "0", "--run-dir", str(tmp_path / "with_best"), "--no-progress-bar"])

@@ -1,11 +1,11 @@
-"""agents/report.py and agents/protocol.py on a synthetic fixture of run summaries (fast, no simulation)."""
+"""trailer_gym/rl/report.py and trailer_gym/rl/protocol.py on a synthetic fixture of run summaries (fast, no simulation)."""
 
 import numpy as np
 import pytest
 
 pytest.importorskip("rliable")
 
-from agents import protocol, report  # noqa: E402
+from trailer_gym.rl import protocol, report  # noqa: E402
 
 SEEDS = list(protocol.TEST_SEEDS)
 N = len(SEEDS)

@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 from conftest import random_params
-from trailer_gym import Obstacle, SpeedProfile, TrailerParams, analysis, initial_state, simulate, simulate_batch
-from trailer_gym.dynamics import trailer as core
-from trailer_gym.dynamics.road import NO_OBSTACLE
+from trailer_gym import Obstacle, SpeedProfile, TrailerParams, initial_state, simulate, simulate_batch
+from trailer_gym.trailer import analysis
+from trailer_gym.trailer import kernel as core
+from trailer_gym.trailer.road import NO_OBSTACLE
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -183,7 +184,7 @@ def test_importing_the_package_loads_no_optional_dependency():
     import subprocess
     import sys
 
-    code = ("import sys, trailer_gym, trailer_gym.analysis; "
+    code = ("import sys, trailer_gym, trailer_gym.trailer.analysis; "
             "bad = [m for m in ('sympy', 'matplotlib', 'torch', 'stable_baselines3', 'agents') if m in sys.modules]; "
             "assert not bad, bad")
     subprocess.run([sys.executable, "-c", code], check=True)

@@ -9,10 +9,11 @@ import math
 import numpy as np
 import pytest
 
-from trailer_gym import Obstacle, SpeedProfile, TrailerParams, analysis, initial_state, simulate, simulate_batch
-from trailer_gym.dynamics import trailer as core
-from trailer_gym.dynamics._generated import trailer_4dof as g4
-from trailer_gym.simulation import resolved_speed
+from trailer_gym import Obstacle, SpeedProfile, TrailerParams, initial_state, simulate, simulate_batch
+from trailer_gym.trailer import analysis
+from trailer_gym.trailer import kernel as core
+from trailer_gym.trailer._generated import trailer_4dof as g4
+from trailer_gym.trailer.simulation import resolved_speed
 
 # (speed m/s, d0 m, run s) spanning the envs' range of speeds and obstacles; the wheel lifts off in each
 PHASE_CASES = [(20.0, 0.10, 10.0), (27.0, 0.05, 5.0), (15.0, 0.25, 5.0)]
@@ -112,7 +113,7 @@ def test_a_speed_profile_through_zero_stops_the_run(params):
 
 
 def core_no_obstacle():
-    from trailer_gym.dynamics.road import NO_OBSTACLE
+    from trailer_gym.trailer.road import NO_OBSTACLE
 
     return NO_OBSTACLE
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import trailer_gym
-from trailer_gym import analysis
+from trailer_gym.trailer import analysis
 from trailer_gym.suitcase import SuitcaseParams, simulate_suitcase, suitcase_initial_state
 from trailer_gym.suitcase import spatial as S
 from trailer_gym.suitcase.smooth import suitcase_as_trailer

@@ -1,4 +1,4 @@
-"""trailer_gym.sweeps: chunked brute-force sweeps give the same bits whatever the chunking and the executor;
+"""trailer_gym.trailer.sweeps: chunked brute-force sweeps give the same bits whatever the chunking and the executor;
 failing chunks are reported after the others finished; trailer_gym never imports Ray."""
 
 import math
@@ -8,7 +8,8 @@ import sys
 import numpy as np
 import pytest
 
-from trailer_gym import TrailerParams, initial_state, simulate, sweeps
+from trailer_gym import TrailerParams, initial_state, simulate
+from trailer_gym.trailer import sweeps
 from trailer_gym.suitcase import SuitcaseParams
 from trailer_gym.suitcase.basin import critical_obstacle, survives
 
@@ -118,7 +119,7 @@ def test_executor_argument():
 
 
 def test_trailer_gym_never_imports_ray():
-    code = ("import sys, trailer_gym, trailer_gym.sweeps, trailer_gym.figures, trailer_gym.envs; "
+    code = ("import sys, trailer_gym, trailer_gym.trailer.sweeps, trailer_gym.figures, trailer_gym.envs; "
             "import gymnasium as gym; gym.make('trailer_gym/TrailerSpeed-v0'); "
             "bad = [m for m in sys.modules if m == 'ray' or m.startswith(('ray.', 'optuna'))]; "
             "assert not bad, bad; print('ok')")

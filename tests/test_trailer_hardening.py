@@ -8,7 +8,8 @@ import pytest
 from gymnasium.vector import AutoresetMode
 
 import trailer_gym  # noqa: F401
-from trailer_gym import Obstacle, SpeedProfile, TrailerParams, analysis, initial_state, simulate, simulate_batch
+from trailer_gym import Obstacle, SpeedProfile, TrailerParams, initial_state, simulate, simulate_batch
+from trailer_gym.trailer import analysis
 from trailer_gym.envs.trailer_task import REWARD_TERMS, Range, TrailerTaskConfig
 
 # the Rewards tables of the env specs (defaults), written out: the test must not read them from the code

@@ -17,7 +17,7 @@ import pytest
 pytest.importorskip("stable_baselines3")
 pytest.importorskip("torch")
 
-from agents import evaluation, training  # noqa: E402
+from trailer_gym.rl import evaluation, training  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 SUITCASE = "trailer_gym/SuitcaseSpeed-v0"

@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 
 import trailer_gym as tg
-from trailer_gym.dynamics import trailer as core
-from trailer_gym.status import ALIASES, Status
+from trailer_gym.trailer import kernel as core
+from trailer_gym.common.status import ALIASES, Status
 from trailer_gym.suitcase import spatial as S
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -111,17 +111,17 @@ def test_rendering_help_creates_no_folder(tmp_path):
 
 
 def test_calibration_help_does_not_calibrate(tmp_path):
-    res = subprocess.run([sys.executable, "-m", "trailer_gym.calibration", "--help"], cwd=tmp_path, env=_env(),
+    res = subprocess.run([sys.executable, "-m", "trailer_gym.trailer.calibration", "--help"], cwd=tmp_path, env=_env(),
                          capture_output=True, text=True, timeout=120)
     assert res.returncode == 0 and "usage:" in res.stdout and "theta_x =" not in res.stdout
-    bad = subprocess.run([sys.executable, "-m", "trailer_gym.calibration", "--bogus"], cwd=tmp_path, env=_env(),
+    bad = subprocess.run([sys.executable, "-m", "trailer_gym.trailer.calibration", "--bogus"], cwd=tmp_path, env=_env(),
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "unrecognized arguments: --bogus" in bad.stderr
 
 
 def test_derivation_without_sympy_names_the_extra(tmp_path):
     block = ("import sys, runpy; sys.modules['sympy'] = None; sys.argv = ['x', '--check']; "
-             "runpy.run_module('trailer_gym.derivation', run_name='__main__')")
+             "runpy.run_module('trailer_gym.trailer.derivation', run_name='__main__')")
     res = subprocess.run([sys.executable, "-c", block], cwd=tmp_path, env=_env(), capture_output=True, text=True,
                          timeout=120)
     assert res.returncode == 2, res.stderr[-2000:]
@@ -130,7 +130,7 @@ def test_derivation_without_sympy_names_the_extra(tmp_path):
 
 # ---------------------------------------------------------------------------------------- agents
 sb3 = pytest.importorskip("stable_baselines3")
-from agents import evaluation, training  # noqa: E402
+from trailer_gym.rl import evaluation, training  # noqa: E402
 
 TRAINED = ROOT / "agents" / "trained"
 
@@ -155,7 +155,7 @@ def test_unknown_baseline_lists_the_valid_names(tmp_path, capsys):
     assert exc.value.code == 2 and "'brakes'" in err
     for name in ("none", "brake", "best_constant", "on_off", "lqr", "slow", "careful", "constant:"):
         assert name in err
-    from agents.baselines import make_baseline
+    from trailer_gym.rl.baselines import make_baseline
 
     with pytest.raises(ValueError, match="valid: best_constant, brake"):
         make_baseline("brakes", gym.make("trailer_gym/TrailerSpeed-v0"))
@@ -321,4 +321,4 @@ def test_the_import_graph_has_no_circles():
             level[m] = max((level[d] + 1 for d in remaining[m]), default=0)
             del remaining[m]
     assert not remaining, sorted(remaining)  # left over: the modules on or above a circle
-    assert level["trailer_gym.status"] == 0 and level["agents.demo"] > level["agents.training"]
+    assert level["trailer_gym.common.status"] == 0 and level["trailer_gym.rl.demo"] > level["trailer_gym.rl.training"]

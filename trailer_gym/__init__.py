@@ -4,12 +4,12 @@ Importing the package registers the Gymnasium ids ``trailer_gym/TrailerSpeed-v0`
 ``trailer_gym/TrailerHitchDamper-v0`` and ``trailer_gym/SuitcaseSpeed-v0``.
 """
 
-from . import _threading  # noqa: F401  (fork-safe numba threading layer, before any parallel kernel runs)
-from .dynamics.road import Obstacle
-from .params import PARAM_NAMES, TrailerParams
-from .registration import register_envs
-from .simulation import SimulationResult, SpeedProfile, initial_state, simulate, simulate_batch
-from .suitcase import SuitcaseObstacle, SuitcaseParams, simulate_suitcase
+from trailer_gym import _threading  # noqa: F401  (fork-safe numba threading layer, before any parallel kernel runs)
+from trailer_gym.trailer.road import Obstacle
+from trailer_gym.trailer.params import PARAM_NAMES, TrailerParams
+from trailer_gym.registration import register_envs
+from trailer_gym.trailer.simulation import SimulationResult, SpeedProfile, initial_state, simulate, simulate_batch
+from trailer_gym.suitcase import SuitcaseObstacle, SuitcaseParams, simulate_suitcase
 
 __version__ = "0.1.0"
 __all__ = ["PARAM_NAMES", "Obstacle", "SimulationResult", "SpeedProfile", "SuitcaseObstacle", "SuitcaseParams",

@@ -6,10 +6,10 @@ Beyond the paper: ``fig7a_cont`` (Fig. 7a with the continued limit-cycle branch,
 stability, folds and lift-off: ``analysis.periodic_orbits``) and ``fig7c`` (the sense of the Hopf
 points over (e, f) from the first Lyapunov coefficient: ``analysis.criticality``).
 
-One function per figure; each computes its data with ``trailer_gym.analysis`` (linear stability),
+One function per figure; each computes its data with ``trailer_gym.trailer.analysis`` (linear stability),
 ``trailer_gym.simulate_batch`` (nonlinear trailer simulations) or ``trailer_gym.suitcase`` (the
 rigid rocking suitcase of Fig. 2) and returns the path of the PNG it wrote. The brute-force grids
-(Figs. 2b, 7a, 7b, 7c) run through ``trailer_gym.sweeps`` in chunks: in this process by default,
+(Figs. 2b, 7a, 7b, 7c) run through ``trailer_gym.trailer.sweeps`` in chunks: in this process by default,
 as Ray tasks with ``--ray`` (bit-identical results). ``--quick`` coarsens
 every grid (used by the tests); the physics and the scenarios are the same.
 
@@ -34,13 +34,13 @@ from pathlib import Path
 
 import numpy as np
 
-from . import analysis
-from .params import TrailerParams
-from .simulation import initial_state, simulate
-from .suitcase import SuitcaseObstacle, SuitcaseParams, simulate_suitcase
-from .suitcase import spatial as suitcase_kernel
-from .suitcase.basin import survives
-from .sweeps import (bifurcation_sweeps, criticality_chart, fresh_starts, stability_chart, suitcase_basin,  # noqa: F401
+from trailer_gym.trailer import analysis
+from trailer_gym.trailer.params import TrailerParams
+from trailer_gym.trailer.simulation import initial_state, simulate
+from trailer_gym.suitcase import SuitcaseObstacle, SuitcaseParams, simulate_suitcase
+from trailer_gym.suitcase import spatial as suitcase_kernel
+from trailer_gym.suitcase.basin import survives
+from trailer_gym.trailer.sweeps import (bifurcation_sweeps, criticality_chart, fresh_starts, stability_chart, suitcase_basin,  # noqa: F401
                      suitcase_survival_grid)
 
 PAPER = "Horvath & Takacs 2020"
@@ -848,7 +848,7 @@ def main(argv: Sequence[str] | None = None) -> list[Path]:
     _figure(1, 1)  # fail early with the install hint if matplotlib is missing
     executor = None
     if args.ray is not None:
-        from .scale import RayExecutor
+        from trailer_gym.scale import RayExecutor
 
         executor = RayExecutor(address=None if args.ray == "local" else args.ray)
     paths = []

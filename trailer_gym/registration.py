@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-from .envs.suitcase import EPISODE_STEPS as SUITCASE_EPISODE_STEPS
-from .envs.trailer_task import EPISODE_STEPS
+from trailer_gym.envs.suitcase import EPISODE_STEPS as SUITCASE_EPISODE_STEPS
+from trailer_gym.envs.trailer_task import EPISODE_STEPS
 
 ENVS = {
     "trailer_gym/TrailerSpeed-v0": dict(

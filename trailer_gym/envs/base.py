@@ -27,7 +27,7 @@ import numpy as np
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 
-from .._validation import boolean, integer, one_of, real
+from trailer_gym.common.validation import boolean, integer, one_of, real
 
 
 def check_action(action: Any, space: gym.spaces.Box, batch: int | None = None) -> np.ndarray:
@@ -59,7 +59,7 @@ def reject_unknown(kwargs: dict[str, Any], allowed: set[str], env_id: str) -> No
 def build_config(cls, env_id: str, defaults: dict[str, Any], kwargs: dict[str, Any], fixed: set[str] = frozenset()):
     """A task config from gym.make keyword arguments: unknown names are an error; ranges may be
     given as (low, high) tuples or a single number."""
-    from .trailer_task import Range
+    from trailer_gym.envs.trailer_task import Range
 
     reject_unknown(kwargs, cls.field_names() - set(fixed), env_id)
     template = cls(**defaults)
@@ -74,7 +74,7 @@ def build_config(cls, env_id: str, defaults: dict[str, Any], kwargs: dict[str, A
 
 
 def _range(key: str, value) -> Any:
-    from .trailer_task import Range
+    from trailer_gym.envs.trailer_task import Range
 
     allowed = "a number or a (low, high) pair of finite numbers with low <= high"
     if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)):
@@ -221,7 +221,7 @@ class TaskEnv(gym.Env):
     @property
     def renderer(self):
         if getattr(self, "_renderer", None) is None:
-            from .rendering import Renderer
+            from trailer_gym.envs.rendering import Renderer
 
             self._renderer = Renderer(self.metadata["render_fps"])
         return self._renderer

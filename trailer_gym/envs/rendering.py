@@ -158,8 +158,8 @@ class _Scene:
 
 
 def _trailer_scene(task, i: int) -> _Scene:
-    from ..dynamics import trailer as core
-    from ..dynamics.road import road_height
+    from trailer_gym.trailer import kernel as core
+    from trailer_gym.trailer.road import road_height
 
     cfg = task.config
     x = _finite(task.x[i])
@@ -201,7 +201,7 @@ def _trailer_scene(task, i: int) -> _Scene:
 
 
 def _suitcase_scene(task, i: int) -> _Scene:
-    from ..suitcase import spatial as S
+    from trailer_gym.suitcase import spatial as S
 
     cfg = task.config
     veh = cfg.vehicle

@@ -12,13 +12,13 @@ import numba
 import numpy as np
 from gymnasium.vector import AutoresetMode
 
-from .._validation import integer, one_of, real
-from ..status import Status
-from ..suitcase import spatial as S
-from ..suitcase.params import SuitcaseParams
-from ..suitcase.simulation import NO_OBSTACLE, SIDES, SuitcaseObstacle, max_step, suitcase_initial_state
-from .base import VECTOR_ENV_PARAMS, TaskEnv, TaskVectorEnv, build_config, document_config
-from .trailer_task import OBS_BOUND, Range, range_field
+from trailer_gym.common.validation import integer, one_of, real
+from trailer_gym.common.status import Status
+from trailer_gym.suitcase import spatial as S
+from trailer_gym.suitcase.params import SuitcaseParams
+from trailer_gym.suitcase.simulation import NO_OBSTACLE, SIDES, SuitcaseObstacle, max_step, suitcase_initial_state
+from trailer_gym.envs.base import VECTOR_ENV_PARAMS, TaskEnv, TaskVectorEnv, build_config, document_config
+from trailer_gym.envs.trailer_task import OBS_BOUND, Range, range_field
 
 REWARD_TERMS = ("progress", "roll", "yaw_rate", "effort", "termination")
 _REWARD_KEYS = tuple(f"reward_{t}" for t in REWARD_TERMS)
@@ -370,7 +370,7 @@ class SuitcaseSpeedEnv(TaskEnv):
 
     Termination: the centre of mass passes the vertical plane through the hand and the support wheel
     ("rolled_over", as the trailer's; the former word "tipped_over" still compares equal, see
-    `trailer_gym.status`), the simulation diverged ("diverged": a non-finite state, a free wheel more than
+    `trailer_gym.common.status`), the simulation diverged ("diverged": a non-finite state, a free wheel more than
     1 mm below the road or an angular speed above 100 rad/s; see `trailer_gym.suitcase.spatial`) or
     more than 256 events in one control step ("event_overflow") (`info["termination_cause"]`).
     Truncation: 400 steps (20 s at 20 Hz).

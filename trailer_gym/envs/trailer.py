@@ -6,8 +6,8 @@ from typing import Any
 
 from gymnasium.vector import AutoresetMode
 
-from .base import VECTOR_ENV_PARAMS, TaskEnv, TaskVectorEnv, build_config, document_config
-from .trailer_task import EPISODE_STEPS, Range, TrailerTask, TrailerTaskConfig
+from trailer_gym.envs.base import VECTOR_ENV_PARAMS, TaskEnv, TaskVectorEnv, build_config, document_config
+from trailer_gym.envs.trailer_task import EPISODE_STEPS, Range, TrailerTask, TrailerTaskConfig
 
 _SPEED_DEFAULTS: dict[str, Any] = {"task": "speed"}
 _DAMPER_DEFAULTS: dict[str, Any] = {"task": "damper", "desired_speed": Range(12.0, 26.0), "w_hitch_force": 0.5,

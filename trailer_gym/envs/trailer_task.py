@@ -1,6 +1,6 @@
 """Batched trailer tasks: towing-speed control and semi-active hitch damping.
 
-Pure arrays over n members on the RK4 kernel of ``trailer_gym.dynamics.trailer``; the Gymnasium
+Pure arrays over n members on the RK4 kernel of ``trailer_gym.trailer.kernel``; the Gymnasium
 classes in ``trailer_gym.envs.trailer`` are thin shells over these.
 """
 
@@ -15,12 +15,12 @@ import gymnasium as gym
 import numba
 import numpy as np
 
-from .._validation import boolean, integer, one_of, real
-from ..analysis import rk4_stable_dt
-from ..dynamics import trailer as core
-from ..dynamics.road import NO_OBSTACLE, Obstacle
-from ..params import TrailerParams
-from ..simulation import initial_state, resolved_speed
+from trailer_gym.common.validation import boolean, integer, one_of, real
+from trailer_gym.trailer.analysis import rk4_stable_dt
+from trailer_gym.trailer import kernel as core
+from trailer_gym.trailer.road import NO_OBSTACLE, Obstacle
+from trailer_gym.trailer.params import TrailerParams
+from trailer_gym.trailer.simulation import initial_state, resolved_speed
 
 REWARD_TERMS = ("progress", "roll", "yaw_rate", "hitch", "load_transfer", "hitch_force", "effort", "termination")
 T = enum.IntEnum("RewardTerm", REWARD_TERMS, start=0)  # column of each term in the kernel's terms array

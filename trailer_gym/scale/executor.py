@@ -1,4 +1,4 @@
-"""``RayExecutor``: the chunks of a ``trailer_gym.sweeps`` sweep as Ray tasks (Ray Core, no pool of our own)."""
+"""``RayExecutor``: the chunks of a ``trailer_gym.trailer.sweeps`` sweep as Ray tasks (Ray Core, no pool of our own)."""
 
 from __future__ import annotations
 
@@ -7,11 +7,11 @@ from collections.abc import Callable, Sequence
 
 import ray
 
-from ..executors import SweepError
+from trailer_gym.common.executors import SweepError
 
 
 class RayExecutor:
-    """``executor(fn, arg_tuples)`` for ``trailer_gym.sweeps``: one Ray task per chunk.
+    """``executor(fn, arg_tuples)`` for ``trailer_gym.trailer.sweeps``: one Ray task per chunk.
 
     ``address``: None starts Ray on this machine unless ``RAY_ADDRESS`` names a cluster (Ray's own
     rule); "auto" joins the cluster this machine is part of; "ray://HOST:10001" a remote head through

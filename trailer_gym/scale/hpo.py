@@ -9,7 +9,7 @@ keyed by env id like ``agents/hyperparams/<algo>.yml``; each key is a fixed valu
 ``{loguniform: [lo, hi]}``, ``{uniform: [lo, hi]}``, ``{quniform: [lo, hi, q]}``, ``{randint: [lo, hi]}``
 (hi excluded) or ``{choice: [a, b, ...]}``; keys it does not name keep the values of the base file.
 
-Each trial trains through ``agents.training.main`` (the train.py entry) in ``--segments`` pieces:
+Each trial trains through ``trailer_gym.rl.training.main`` (the train.py entry) in ``--segments`` pieces:
 segment i trains to i/segments of ``--timesteps`` (``--resume`` from the previous piece's model,
 VecNormalize statistics and optimiser: the training continues, it does not restart) and reports the
 mean return of its last evaluation (the EvalCallback on the fixed evaluation seeds); ASHA stops
@@ -31,7 +31,8 @@ from typing import Any
 import yaml
 from ray import tune
 
-from .sweep import import_training, canonical_env, repo_root
+from trailer_gym.rl.paths import repo_root
+from trailer_gym.scale.sweep import import_training, canonical_env
 
 SPACE_DIR = repo_root() / "agents" / "hyperparams" / "search"
 METRIC = "eval_mean_reward"

@@ -4,7 +4,7 @@
         [--address auto|HOST:6379|ray://HOST:10001] [--cpus-per-trial 1] [--name NAME] [-- TRAIN.PY ARGS ...]
     python train.py --sweep ...                     # the same
 
-Each trial runs ``agents.training.main`` (what ``python train.py`` runs) with ``--env --algo --seed
+Each trial runs ``trailer_gym.rl.training.main`` (what ``python train.py`` runs) with ``--env --algo --seed
 --run-dir`` set and every argument after ``--`` passed on (``--timesteps``, ``--hyperparams``,
 ``-conf``, ``--eval-freq``, ...), so the run folder is a train.py run folder (config.yml,
 command.txt, tb/, checkpoints/, best_model.zip, evaluations.npz, model.zip, vecnormalize.pkl).
@@ -48,6 +48,7 @@ import ray
 from ray import tune
 
 import trailer_gym
+from trailer_gym.rl.paths import repo_root
 
 ALGOS = ("ppo", "sac", "td3")
 FORBIDDEN_PASSTHROUGH = ("--env", "--algo", "--seed", "--run-dir", "--resume", "--demo")
@@ -55,12 +56,6 @@ FORBIDDEN_PASSTHROUGH = ("--env", "--algo", "--seed", "--run-dir", "--resume", "
 
 class TrialError(RuntimeError):
     """A trial's own failure (not a lost worker or node)."""
-
-
-def repo_root() -> Path:
-    """The checkout holding ``agents/`` beside ``trailer_gym/`` (else the working directory)."""
-    root = Path(trailer_gym.__file__).resolve().parent.parent
-    return root if (root / "agents" / "training.py").exists() else Path.cwd()
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -141,13 +136,13 @@ class _Tee(io.TextIOBase):
 
 
 def import_training(repo: str):
-    """``agents.training`` (the repository's training side), importable from a Ray worker whose
+    """``trailer_gym.rl.training`` (the repository's training side), importable from a Ray worker whose
     working directory is not the repository: ``repo`` is put on sys.path when needed."""
     try:
-        from agents import training
+        from trailer_gym.rl import training
     except ImportError:
         sys.path.insert(0, repo)
-        from agents import training
+        from trailer_gym.rl import training
     return training
 
 

@@ -5,10 +5,10 @@
 - ``critical_obstacle``: the largest survived obstacle at a speed, the basin of Fig. 2b.
 """
 
-from .basin import basin_boundary, critical_obstacle
-from .params import SUITCASE_PARAM_NAMES, SuitcaseParams
-from .planar import planar_rocking
-from .simulation import SuitcaseEvent, SuitcaseObstacle, SuitcaseResult, simulate_suitcase, suitcase_initial_state
+from trailer_gym.suitcase.basin import basin_boundary, critical_obstacle
+from trailer_gym.suitcase.params import SUITCASE_PARAM_NAMES, SuitcaseParams
+from trailer_gym.suitcase.planar import planar_rocking
+from trailer_gym.suitcase.simulation import SuitcaseEvent, SuitcaseObstacle, SuitcaseResult, simulate_suitcase, suitcase_initial_state
 
 __all__ = ["SUITCASE_PARAM_NAMES", "SuitcaseEvent", "SuitcaseObstacle", "SuitcaseParams", "SuitcaseResult",
            "basin_boundary", "critical_obstacle", "planar_rocking", "simulate_suitcase", "suitcase_initial_state"]

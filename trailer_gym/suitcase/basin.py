@@ -7,9 +7,9 @@ import warnings
 
 import numpy as np
 
-from .._validation import integer, one_of, real
-from .params import SuitcaseParams
-from .simulation import MAX_SPEED, SIDES, SuitcaseObstacle, simulate_suitcase
+from trailer_gym.common.validation import integer, one_of, real
+from trailer_gym.suitcase.params import SuitcaseParams
+from trailer_gym.suitcase.simulation import MAX_SPEED, SIDES, SuitcaseObstacle, simulate_suitcase
 
 MIN_TOL = 1e-9  # [m] bisection tolerance floor: far below the model's accuracy, above float spacing at 4 cm
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import param_field as _p, require, require_rigid_body_inertia
+from trailer_gym.common.validation import param_field as _p, require, require_rigid_body_inertia
 
 CABIN = "cabin-size case 55 x 40 x 20 cm, 10 kg (module docstring)"
 

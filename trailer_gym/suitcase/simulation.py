@@ -8,11 +8,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from .._validation import integer, one_of, real
-from ..simulation import SpeedProfile, result_repr
-from ..status import Status
-from . import spatial as S
-from .params import SuitcaseParams
+from trailer_gym.common.validation import integer, one_of, real
+from trailer_gym.trailer.simulation import SpeedProfile, result_repr
+from trailer_gym.common.status import Status
+from trailer_gym.suitcase import spatial as S
+from trailer_gym.suitcase.params import SuitcaseParams
 
 WHEEL_NAMES = ("right", "left")
 SIDES = {"right": S.RIGHT, "left": S.LEFT}
@@ -62,7 +62,7 @@ class SuitcaseResult:
     """Histories (first axis: record times): orientation angles [rad] of R = Rz(psi) Ry(theta) Rx(phi),
     wheel heights above the road [m] and normal forces [N] (columns right, left), the lateral no-slip
     force [N], the motion state (``spatial.MODE_NAMES``); the located events; the final status
-    (a :class:`trailer_gym.status.Status`, the trailer's words: "ok", "rolled_over" -- formerly
+    (a :class:`trailer_gym.common.status.Status`, the trailer's words: "ok", "rolled_over" -- formerly
     "overturned", which still compares equal --, "diverged" or "event_overflow") and its time; ``painleve`` counts switches
     where no contact set was consistent (rigid no-slip contact; docs/suitcase.md#painleve-type-case)."""
 

@@ -22,9 +22,9 @@ import math
 
 import numpy as np
 
-from .._validation import real
-from ..params import TrailerParams
-from .params import SuitcaseParams
+from trailer_gym.common.validation import real
+from trailer_gym.trailer.params import TrailerParams
+from trailer_gym.suitcase.params import SuitcaseParams
 
 
 def suitcase_as_trailer(params: SuitcaseParams, wheel_deflection: float = 5e-4, damping_ratio: float = 0.3,

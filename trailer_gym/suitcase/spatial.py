@@ -49,7 +49,7 @@ IMPACT, LIFT_OFF, OVERTURN, KINK, STICK = 0, 1, 2, 3, 4
 EVENT_NAMES = ("impact", "lift-off", "overturn", "kink", "stick")
 # run status
 OK, OVERTURNED, DIVERGED, EVENT_OVERFLOW = 0, 1, 2, 3
-STATUS_NAMES = ("ok", "rolled_over", "diverged", "event_overflow")  # trailer_gym.status: "overturned" before
+STATUS_NAMES = ("ok", "rolled_over", "diverged", "event_overflow")  # trailer_gym.common.status: "overturned" before
 # A free wheel's impact event fires IMPACT_DEPTH below min(0, the height at which it left the road)
 # (``_height_refs``). A wheel leaves the road from within the constraint drift of it (g ~ -1e-9 m
 # after a rocking transfer); with the threshold fixed at -1e-9 m its event function could start

@@ -5,7 +5,7 @@ zero of the shooting map
 
     G(x0, T, v) = Phi_T(x0; v) - x0,   with a phase condition  f(x_ref) . (x0 - x_ref) = 0,
 
-Phi_T the compiled fixed-step RK4 flow (``trailer_gym.dynamics.trailer.step``, the integrator of
+Phi_T the compiled fixed-step RK4 flow (``trailer_gym.trailer.kernel.step``, the integrator of
 the paper's §4) with N steps of dt = T / N. The curve of zeros in (x0, T, v) is followed by
 pseudo-arclength continuation (Keller): an Euler predictor along the tangent, a Newton corrector
 on G, the phase condition and tau . (y - y_pred) = 0, so that folds of cycles are passed. The
@@ -30,10 +30,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .dynamics import trailer as kernel
-from .dynamics.road import NO_OBSTACLE
-from .hopf import N_DYNAMIC, HopfCriticality, criticality, hopf_points
-from .params import TrailerParams
+from trailer_gym.trailer import kernel as kernel
+from trailer_gym.trailer.road import NO_OBSTACLE
+from trailer_gym.trailer.hopf import N_DYNAMIC, HopfCriticality, criticality, hopf_points
+from trailer_gym.trailer.params import TrailerParams
 
 LIFTOFF_FRACTION = 0.01  # a wheel counts as lifted below 1 % of its static load (as in the figures' Fig. 7a)
 

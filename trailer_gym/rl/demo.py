@@ -1,6 +1,6 @@
 """End-to-end demo: train PPO briefly on TrailerSpeed-v0, evaluate it against the baselines.
 
-    python train.py --demo                  # or: python -m agents.demo
+    python train.py --demo                  # or: python -m trailer_gym.rl.demo
     python train.py --demo --timesteps 40000 --episodes 32 --out runs/demo
 
 Trains PPO (agents/hyperparams/ppo.yml, native vector env, 8 members) for ``--timesteps`` steps
@@ -17,9 +17,9 @@ import argparse
 import time
 from pathlib import Path
 
-from .baselines import DEFAULT_BASELINES
-from .evaluation import EVAL_SEED, evaluate
-from .training import DEFAULT_ENV, canonical_id, new_run_dir, positive_int, train
+from trailer_gym.rl.baselines import DEFAULT_BASELINES
+from trailer_gym.rl.evaluation import EVAL_SEED, evaluate
+from trailer_gym.rl.training import DEFAULT_ENV, canonical_id, new_run_dir, positive_int, train
 
 
 def main(argv: list[str] | None = None) -> str:
@@ -39,7 +39,7 @@ def main(argv: list[str] | None = None) -> str:
     run = train(env_id, args.algo, timesteps=args.timesteps, seed=args.seed, vec="native",
                 run_dir=new_run_dir(out, "train"),  # train, train-1, ...: a run folder is never reused
                 progress_bar=not args.no_progress_bar, eval_freq=10_000, eval_episodes=8,
-                checkpoint_freq=max(10_000, args.timesteps // 2), command=f"agents.demo {' '.join(argv or [])}")
+                checkpoint_freq=max(10_000, args.timesteps // 2), command=f"trailer_gym.rl.demo {' '.join(argv or [])}")
     t_train = time.time() - t0
     print(f"trained {args.algo} for {args.timesteps} steps in {t_train:.0f} s ({args.timesteps / t_train:.0f} steps/s): {run}")
     text = evaluate(env_id, [f"{args.algo}={run}", *DEFAULT_BASELINES[env_id]], episodes=args.episodes,

@@ -9,17 +9,17 @@ training        0 .. 9999             training runs (``train.py --seed s`` seeds
                                       ``TUNING_SEEDS`` 0-31 inside this block (best_constant, the LQR
                                       force weight, the skyhook gain, the sway thresholds)
 validation      10000 .. 10099        choosing the committed agent (the EvalCallback's fixed episodes
-                                      start here, ``agents.training.EVAL_SEED``)
+                                      start here, ``trailer_gym.rl.training.EVAL_SEED``)
 test            20000 .. 20099        the held-out episodes every controller is reported on, once
-                                      (``agents.evaluation.EVAL_SEED``); never used to tune or select
+                                      (``trailer_gym.rl.evaluation.EVAL_SEED``); never used to tune or select
 ==============  ====================  =====================================================================
 
 Why: a controller tuned or selected on the episodes it is scored on reports an optimistic number;
 fixing the blocks in one place makes every row meet the same 100 test episodes, and 100 episodes
 bound a 0-failure rate by a 95 % Wilson interval of [0, 3.7] % (32 episodes: [0, 10.7] %).
 Failure rates get the Wilson score interval (scipy's ``binomtest(...).proportion_ci``, through
-``agents.evaluation.rate_ci`` for outcome arrays, ``wilson`` here for counts); returns get rliable's IQM with stratified bootstrap intervals
-(``agents.report``).
+``trailer_gym.rl.evaluation.rate_ci`` for outcome arrays, ``wilson`` here for counts); returns get rliable's IQM with stratified bootstrap intervals
+(``trailer_gym.rl.report``).
 """
 
 from __future__ import annotations

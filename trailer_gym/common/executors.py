@@ -3,7 +3,7 @@
 An executor is ``executor(fn, arg_tuples) -> [fn(*args) for args in arg_tuples]`` in order; every
 chunk runs even when another raises, and then ``SweepError`` reports the failed ones. The in-process
 ``serial`` lives here; ``trailer_gym.scale.RayExecutor`` (the [scale] extra) runs chunks as Ray
-tasks. Both ``trailer_gym.sweeps`` and ``trailer_gym.scale`` import this module, not each other.
+tasks. Both ``trailer_gym.trailer.sweeps`` and ``trailer_gym.scale`` import this module, not each other.
 """
 
 from __future__ import annotations

@@ -44,9 +44,8 @@ import numpy as np
 import yaml
 
 import trailer_gym  # noqa: F401  (registers the ids)
+from trailer_gym.rl.paths import HYPERPARAMS_DIR, RUNS_DIR
 
-HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
-RUNS_DIR = Path(__file__).resolve().parent.parent / "runs"
 DEFAULT_ENV = "trailer_gym/TrailerSpeed-v0"
 ZOO_KEYS = {"n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "noise_type", "noise_std",
             "normalize_kwargs", "frame_stack", "env_wrapper", "callback"}
@@ -147,7 +146,7 @@ def make_vec(env_id: str, n_envs: int, seed: int | None, vec: str = "native", en
     if vec == "native" and not is_native(env_id):
         vec = "dummy"
     if vec == "native":
-        from .sb3_vec_env import NativeVecEnv
+        from trailer_gym.rl.sb3_vec_env import NativeVecEnv
 
         venv = VecMonitor(NativeVecEnv(env_id, n_envs, **env_kwargs))
         if seed is not None:
@@ -638,7 +637,7 @@ class DefaultsHelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(description="Train an SB3 agent on a trailer_gym env (see agents/training.py "
+    p = argparse.ArgumentParser(description="Train an SB3 agent on a trailer_gym env (see trailer_gym/rl/training.py "
                                             "and agents/README.md). With --resume, the arguments whose default "
                                             "names the resumed run come from its config.yml.",
                                 formatter_class=DefaultsHelpFormatter)
@@ -671,15 +670,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--threads", type=positive_int, default=1, help="torch threads (1 keeps runs reproducible and light)")
     p.add_argument("--no-progress-bar", action="store_true", help="no tqdm progress bar")
     p.add_argument("--verbose", type=int, default=0, help="SB3 verbosity (0, 1, 2)")
-    p.add_argument("--demo", action="store_true", help="the end-to-end demo (agents/demo.py) instead of one run")
+    p.add_argument("--demo", action="store_true", help="the end-to-end demo (trailer_gym/rl/demo.py) instead of one run")
     return p
 
 
 def main(argv: list[str] | None = None) -> Path | None:
     argv = sys.argv[1:] if argv is None else argv
     args = build_parser().parse_args(argv)
-    if args.demo:  # train.py runs agents.demo itself (the demo imports this module, not the other way round)
-        build_parser().error("--demo: run python train.py --demo (agents/demo.py), not agents.training.main")
+    if args.demo:  # train.py runs trailer_gym.rl.demo itself (the demo imports this module, not the other way round)
+        build_parser().error("--demo: run python train.py --demo (trailer_gym/rl/demo.py), not trailer_gym.rl.training.main")
     os.environ.setdefault("OMP_NUM_THREADS", str(args.threads))
     interrupted: list = []
     try:

@@ -42,7 +42,7 @@ import numpy as np
 import scipy.linalg
 
 from trailer_gym import PARAM_NAMES, TrailerParams
-from trailer_gym.analysis import linearize
+from trailer_gym.trailer.analysis import linearize
 
 
 def find_task(env: Any):
@@ -354,7 +354,7 @@ def search_constant_damper(env_id: str = "trailer_gym/TrailerHitchDamper-v0", se
     """
     import gymnasium as gym
 
-    from .protocol import TUNING_SEEDS, check_tuning_seeds
+    from trailer_gym.rl.protocol import TUNING_SEEDS, check_tuning_seeds
 
     seeds = check_tuning_seeds(TUNING_SEEDS if seeds is None else seeds)
     env = gym.make_vec(env_id, num_envs=len(seeds), vectorization_mode="vector_entry_point", **env_kwargs)
@@ -439,7 +439,7 @@ DEFAULT_BASELINES = {
     "trailer_gym/TrailerHitchDamper-v0": ["none", "best_constant", "on_off", "lqr"],
     "trailer_gym/SuitcaseSpeed-v0": ["none", "slow", "careful"],
 }
-# the benchmark's rows (agents/report.py): fair baselines first, the oracle last as a reference
+# the benchmark's rows (trailer_gym/rl/report.py): fair baselines first, the oracle last as a reference
 BENCHMARK_BASELINES = {
     "trailer_gym/TrailerSpeed-v0": ["none", "brake", "sway_control"],
     "trailer_gym/TrailerHitchDamper-v0": ["none", "best_constant", "on_off", "skyhook", "groundhook", "lqr_nominal",

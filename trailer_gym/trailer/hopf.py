@@ -20,7 +20,7 @@ are the centre-manifold correction: the quadratic terms excite the static (0) an
 (2w) responses of the non-critical modes -- for the trailer mainly the pitch (eq. 13 decouples it
 only linearly), whose nonlinear coupling to yaw and roll therefore enters the sign of l1.
 
-A is the generated linearisation (eqs. 10-13, ``trailer_gym.linear.linearize``); B and C are
+A is the generated linearisation (eqs. 10-13, ``trailer_gym.trailer.linear.linearize``); B and C are
 directional derivatives of the compiled nonlinear right-hand side (eqs. 2-9) by 9-point central
 finite differences (orders 8 and 6), made multilinear by polarisation. The result carries an error
 estimate from a second evaluation at twice the step (Richardson-style). On the flat road with both
@@ -36,10 +36,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dynamics import trailer as kernel
-from .dynamics.road import NO_OBSTACLE
-from .linear import linearize, state_matrix
-from .params import TrailerParams
+from trailer_gym.trailer import kernel as kernel
+from trailer_gym.trailer.road import NO_OBSTACLE
+from trailer_gym.trailer.linear import linearize, state_matrix
+from trailer_gym.trailer.params import TrailerParams
 
 N_DYNAMIC = 8  # psi, theta, phi, u and their rates; s is cyclic, v is the parameter
 PITCH_STATES = (1, 5)  # theta, theta_d

@@ -1,13 +1,13 @@
-"""Benchmark report from committed per-run summaries (``python -m agents.report``; needs rliable).
+"""Benchmark report from committed per-run summaries (``python -m trailer_gym.rl.report``; needs rliable).
 
 Summaries (agents/results/README.md): ``<results>/<env>/<controller>/<run seed>.csv``, one row per
 held-out test episode (``protocol.TEST_SEEDS``) with ``seed, return, failed, cause`` and the
-metrics of ``agents.evaluation.episode_metrics``, beside ``<run seed>.config.yml`` (env id, env
+metrics of ``trailer_gym.rl.evaluation.episode_metrics``, beside ``<run seed>.config.yml`` (env id, env
 kwargs, controller spec, kind, what it knows, the episode seeds). ``--collect`` writes them:
 
-    python -m agents.report --collect --env TrailerSpeed-v0 --model none brake sway_control
-    python -m agents.report --collect --env TrailerSpeed-v0 --model ppo=runs/RUN --run-seed 3
-    python -m agents.report [--results agents/results] [--out docs/results]
+    python -m trailer_gym.rl.report --collect --env TrailerSpeed-v0 --model none brake sway_control
+    python -m trailer_gym.rl.report --collect --env TrailerSpeed-v0 --model ppo=runs/RUN --run-seed 3
+    python -m trailer_gym.rl.report [--results agents/results] [--out docs/results]
 
 The report, per env: IQM of the return with its 95 % stratified-bootstrap interval
 (``rliable.library.get_interval_estimates``), the failure rate over all run x episode pairs with
@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from . import protocol
+from trailer_gym.rl import protocol
 
 METRICS = ("peak_roll_deg", "peak_yaw_deg", "peak_ltr", "settling_time_s", "mean_speed", "effort")
 COLUMNS = ("seed", "return", "failed", "cause") + METRICS
@@ -74,9 +74,9 @@ def write_run(results: str | Path, env_id: str, controller: str, run_seed: int, 
 def collect(env_id: str, spec: str, results: str | Path = "agents/results", run_seed: int = 0, seeds=None,
             env_kwargs: dict | None = None) -> Path:
     """Evaluate one controller (baseline name or ``LABEL=run folder``) on the test block, write its summary."""
-    from .baselines import KNOWS, ORACLES, is_baseline
-    from .evaluation import episode_metrics, rollout
-    from .training import canonical_id
+    from trailer_gym.rl.baselines import KNOWS, ORACLES, is_baseline
+    from trailer_gym.rl.evaluation import episode_metrics, rollout
+    from trailer_gym.rl.training import canonical_id
 
     env_id = canonical_id(env_id)
     seeds = list(protocol.TEST_SEEDS if seeds is None else seeds)
@@ -134,7 +134,7 @@ def score_matrix(runs: list[dict], key: str = "return") -> tuple[np.ndarray, np.
 
 
 def kind(name: str, runs: list[dict]) -> str:
-    from .baselines import ORACLES, is_baseline
+    from trailer_gym.rl.baselines import ORACLES, is_baseline
 
     k = runs[0]["config"].get("kind")
     if k:
@@ -271,12 +271,12 @@ def report(results: str | Path = "agents/results", out: str | Path = "docs/resul
     out = Path(out)
     texts = [report_env(env, ctls, out, reps, poi_reps)["text"] for env, ctls in load_results(results).items()]
     text = "\n".join(texts)
-    (out / "README.md").write_text("# Benchmark results (python -m agents.report)\n\n" + text)
+    (out / "README.md").write_text("# Benchmark results (python -m trailer_gym.rl.report)\n\n" + text)
     return text
 
 
 def main(argv: list[str] | None = None) -> str:
-    p = argparse.ArgumentParser(prog="python -m agents.report", description=__doc__.split("\n\n")[0],
+    p = argparse.ArgumentParser(prog="python -m trailer_gym.rl.report", description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--results", default="agents/results", help="folder of <env>/<controller>/<seed>.csv summaries")
     p.add_argument("--out", default="docs/results", help="where the tables and figures go")
@@ -305,7 +305,7 @@ def main(argv: list[str] | None = None) -> str:
     try:
         text = report(args.results, args.out, args.reps, args.poi_reps)
     except (FileNotFoundError, ValueError) as exc:
-        p.exit(2, f"python -m agents.report: error: {exc}\n")
+        p.exit(2, f"python -m trailer_gym.rl.report: error: {exc}\n")
     print(text)
     return text
 

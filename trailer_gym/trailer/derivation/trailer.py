@@ -1,7 +1,7 @@
 """Symbolic derivation of the towed-trailer model of Horvath & Takacs (2020).
 
 Offline only (needs sympy, the ``[derive]`` extra); runtime code imports the generated modules in
-``trailer_gym.dynamics._generated`` instead.
+``trailer_gym.trailer._generated`` instead.
 
 Geometry (docs/model.md#geometry-and-sign-conventions, which reproduces the paper's eqs. 11-13)::
 

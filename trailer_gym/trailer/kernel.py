@@ -20,10 +20,10 @@ import math
 import numba
 import numpy as np
 
-from ..params import PARAM_NAMES
-from ._generated import trailer_3dof as _g3
-from ._generated import trailer_4dof as _g4
-from .road import BEFORE, BY_POSITION, KINK_TOL, road_height, road_kinks, road_segment
+from trailer_gym.trailer.params import PARAM_NAMES
+from trailer_gym.trailer._generated import trailer_3dof as _g3
+from trailer_gym.trailer._generated import trailer_4dof as _g4
+from trailer_gym.trailer.road import BEFORE, BY_POSITION, KINK_TOL, road_height, road_kinks, road_segment
 
 STATE_NAMES = ("psi", "theta", "phi", "u", "psi_d", "theta_d", "phi_d", "u_d", "s", "v")
 N_STATE = len(STATE_NAMES)

@@ -33,7 +33,7 @@ import yaml
 
 import trailer_gym  # noqa: F401
 
-from .baselines import BASELINE_NAMES, DEFAULT_BASELINES, KNOWS, is_baseline, make_baseline
+from trailer_gym.rl.baselines import BASELINE_NAMES, DEFAULT_BASELINES, KNOWS, is_baseline, make_baseline
 
 SETTLE_DEG = 0.5
 EVAL_SEED = 20_000  # held out: training uses seeds from 0, the EvalCallback 10000+
@@ -50,7 +50,7 @@ class ModelController:
     unreadable one names the file."""
 
     def __init__(self, path: str | Path, name: str | None = None, unnormalized: bool = False):
-        from .training import algo_class, find_vecnormalize, load_model, load_vecnormalize
+        from trailer_gym.rl.training import algo_class, find_vecnormalize, load_model, load_vecnormalize
 
         path = Path(path)
         run = path if path.is_dir() else path.parent
@@ -85,14 +85,14 @@ class ModelController:
     def check_env(self, env, env_id: str) -> None:
         """Refuse an env the model was not trained for (another id, another obs_mode or observation
         shape) with a message naming what the model expects, before a broadcast error could."""
-        from .training import RunError, canonical_id
+        from trailer_gym.rl.training import RunError, canonical_id
 
         trained_id = self.config.get("env_id")
         if trained_id and canonical_id(trained_id) != canonical_id(env_id):
             raise RunError(f"model {self.name} was trained on {trained_id}, not {env_id}: pass --env {trained_id}")
         env_kwargs = (self.config.get("hyperparams") or {}).get("env_kwargs") or {}
         if isinstance(env_kwargs, str):
-            from .training import parse_literal
+            from trailer_gym.rl.training import parse_literal
 
             env_kwargs = parse_literal(env_kwargs) or {}
         expected_mode = env_kwargs.get("obs_mode", "full") if self.config else None
@@ -117,7 +117,7 @@ class ModelController:
 def make_controller(spec: str, env, env_id: str, unnormalized: bool = False):
     """A baseline by name (``BASELINE_NAMES``, ``constant:<c1>``) or a model (run folder or .zip), optionally
     labelled ``LABEL=...``; anything else is an error listing the valid baseline names."""
-    from .training import RunError
+    from trailer_gym.rl.training import RunError
 
     label, _, target = spec.partition("=") if "=" in spec and not spec.startswith("constant:") else ("", "", spec)
     if is_baseline(target):
@@ -453,7 +453,7 @@ def evaluate(env_id: str, specs: list[str], episodes: int = 32, seed: int = EVAL
              env_kwargs: dict | None = None, plots: bool = True, success_map: bool = True, map_shape=(5, 4),
              map_reps: int = 2, video: bool = False, quiet: bool = False, unnormalized: bool = False) -> str:
     """``unnormalized``: the models were trained without VecNormalize (else their statistics must exist)."""
-    from .training import canonical_id
+    from trailer_gym.rl.training import canonical_id
 
     env_id = canonical_id(env_id)
     specs = list(specs) or DEFAULT_BASELINES[env_id]
@@ -485,7 +485,7 @@ def evaluate(env_id: str, specs: list[str], episodes: int = 32, seed: int = EVAL
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .training import DefaultsHelpFormatter, non_negative_int, positive_int
+    from trailer_gym.rl.training import DefaultsHelpFormatter, non_negative_int, positive_int
 
     p = argparse.ArgumentParser(description="Evaluate models and baselines on the same held-out episodes.",
                                 formatter_class=DefaultsHelpFormatter)
@@ -508,7 +508,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> str:
-    from .training import RunError
+    from trailer_gym.rl.training import RunError
 
     parser = build_parser()
     args = parser.parse_args(argv)
