@@ -29,6 +29,8 @@ EVENTFUL = {
     "trailer_gym/SuitcaseSpeed-v0": dict(obstacle_diameter=(0.01, 0.04), obstacle_distance=(0.1, 0.5),
                                          desired_speed=(1.2, 2.0)),
 }
+for _base in ("TrailerSpeed", "TrailerHitchDamper", "SuitcaseSpeed"):  # the realistic variants: the same scenarios
+    EVENTFUL[f"trailer_gym/{_base}Realistic-v0"] = EVENTFUL[f"trailer_gym/{_base}-v0"]
 
 
 @pytest.mark.parametrize("env_id", IDS)

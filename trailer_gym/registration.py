@@ -1,25 +1,31 @@
-"""Every environment id of trailer_gym, registered in one place (idempotent; run on import)."""
+"""Every environment id of trailer_gym, registered in one place (idempotent; run on import).
+
+Entry points are strings and the step limits literals, so registering imports no env module
+(the env modules' ``EPISODE_STEPS`` must equal these: tests/test_envs.py checks it).
+"""
 
 from __future__ import annotations
 
 import gymnasium as gym
 
-from trailer_gym.envs.suitcase import EPISODE_STEPS as SUITCASE_EPISODE_STEPS
-from trailer_gym.envs.trailer_task import EPISODE_STEPS
+TRAILER_EPISODE_STEPS = 800  # 40 s at 20 Hz (trailer_gym.envs.trailer_task.EPISODE_STEPS)
+SUITCASE_EPISODE_STEPS = 400  # 20 s at 20 Hz (trailer_gym.envs.suitcase.EPISODE_STEPS)
+
+
+def _entry(module: str, cls: str, steps: int) -> dict:
+    return dict(entry_point=f"trailer_gym.envs.{module}:{cls}Env",
+                vector_entry_point=f"trailer_gym.envs.{module}:{cls}VectorEnv", max_episode_steps=steps)
+
 
 ENVS = {
-    "trailer_gym/TrailerSpeed-v0": dict(
-        entry_point="trailer_gym.envs.trailer:TrailerSpeedEnv",
-        vector_entry_point="trailer_gym.envs.trailer:TrailerSpeedVectorEnv",
-        max_episode_steps=EPISODE_STEPS),
-    "trailer_gym/TrailerHitchDamper-v0": dict(
-        entry_point="trailer_gym.envs.trailer:TrailerHitchDamperEnv",
-        vector_entry_point="trailer_gym.envs.trailer:TrailerHitchDamperVectorEnv",
-        max_episode_steps=EPISODE_STEPS),
-    "trailer_gym/SuitcaseSpeed-v0": dict(
-        entry_point="trailer_gym.envs.suitcase:SuitcaseSpeedEnv",
-        vector_entry_point="trailer_gym.envs.suitcase:SuitcaseSpeedVectorEnv",
-        max_episode_steps=SUITCASE_EPISODE_STEPS),
+    "trailer_gym/TrailerSpeed-v0": _entry("trailer", "TrailerSpeed", TRAILER_EPISODE_STEPS),
+    "trailer_gym/TrailerHitchDamper-v0": _entry("trailer", "TrailerHitchDamper", TRAILER_EPISODE_STEPS),
+    "trailer_gym/SuitcaseSpeed-v0": _entry("suitcase", "SuitcaseSpeed", SUITCASE_EPISODE_STEPS),
+    # the realistic variants: unknown vehicle per episode, noisy sensors only, a lagged actuator
+    "trailer_gym/TrailerSpeedRealistic-v0": _entry("trailer", "TrailerSpeedRealistic", TRAILER_EPISODE_STEPS),
+    "trailer_gym/TrailerHitchDamperRealistic-v0": _entry("trailer", "TrailerHitchDamperRealistic",
+                                                         TRAILER_EPISODE_STEPS),
+    "trailer_gym/SuitcaseSpeedRealistic-v0": _entry("suitcase", "SuitcaseSpeedRealistic", SUITCASE_EPISODE_STEPS),
 }
 
 

@@ -12,11 +12,12 @@ import numba
 import numpy as np
 from gymnasium.vector import AutoresetMode
 
-from trailer_gym.common.validation import integer, one_of, real
+from trailer_gym.common.validation import boolean, integer, one_of, real
 from trailer_gym.common.status import Status
 from trailer_gym.suitcase import spatial as S
-from trailer_gym.suitcase.params import SuitcaseParams
+from trailer_gym.suitcase.params import SuitcaseParams, randomized_suitcase
 from trailer_gym.suitcase.simulation import NO_OBSTACLE, SIDES, SuitcaseObstacle, max_step, suitcase_initial_state
+from trailer_gym.envs.sensors import ActuatorLag, SensorNoise
 from trailer_gym.envs.base import VECTOR_ENV_PARAMS, TaskEnv, TaskVectorEnv, build_config, document_config
 from trailer_gym.envs.trailer_task import OBS_BOUND, Range, range_field
 
@@ -52,6 +53,9 @@ class SuitcaseTaskConfig:
     termination_penalty: float = 100.0  # reward on the step that ends the episode by a failure is -this
     roll_ref: float = math.radians(10.0)  # [rad] penalty scale of roll
     yaw_rate_ref: float = 1.0  # [rad/s] penalty scale of the yaw rate
+    domain_randomization: bool = False  # draw the case per episode from SUITCASE_RANGES (docs/suitcase.md#realistic-suitcases)
+    sensor_noise: float = 0.0  # multiple of SENSOR_NOISE added to the observations (0: exact; realistic id: 1)
+    actuator_lag: float = 0.0  # [s] first-order lag of the walker's pace (0: instant; realistic id: 0.2)
 
     def __post_init__(self):
         one_of("obs_mode", self.obs_mode, ("full", "sensors"))
@@ -62,6 +66,9 @@ class SuitcaseTaskConfig:
         for name in ("speed_margin", "termination_penalty", "w_progress", "w_roll", "w_yaw_rate", "w_effort"):
             real(name, getattr(self, name), 0.0, None)
         integer("substeps", self.substeps, 1)
+        boolean("domain_randomization", self.domain_randomization)
+        real("sensor_noise", self.sensor_noise, 0.0, 100.0, unit="(multiple of SENSOR_NOISE)")
+        real("actuator_lag", self.actuator_lag, 0.0, 10.0, unit="s")
         for name in ("desired_speed", "obstacle_diameter", "obstacle_distance"):
             if not isinstance(getattr(self, name), Range):
                 raise TypeError(f"{name} must be a Range or a (low, high) pair, got {getattr(self, name)!r}")
@@ -107,7 +114,7 @@ def _advance_serial(Y, modes, times, dt, n_steps, accel, P, O, events, n_events,
         n_events[j] = 0
         if not active[j]:
             continue
-        mode, t, ne, st = S.advance_inplace(Y[j], modes[j], times[j], dt, n_steps, accel[j], 0.0, P, O[j],
+        mode, t, ne, st = S.advance_inplace(Y[j], modes[j], times[j], dt, n_steps, accel[j], 0.0, P[j], O[j],
                                              events[j], 0, stats)
         modes[j], times[j], n_events[j], status[j] = mode, t, ne, st
 
@@ -118,7 +125,7 @@ def _advance_parallel(Y, modes, times, dt, n_steps, accel, P, O, events, n_event
         n_events[j] = 0
         if active[j]:
             stats = np.zeros(1, dtype=np.int64)
-            mode, t, ne, st = S.advance_inplace(Y[j], modes[j], times[j], dt, n_steps, accel[j], 0.0, P, O[j],
+            mode, t, ne, st = S.advance_inplace(Y[j], modes[j], times[j], dt, n_steps, accel[j], 0.0, P[j], O[j],
                                                  events[j], 0, stats)
             modes[j], times[j], n_events[j], status[j] = mode, t, ne, st
 
@@ -137,7 +144,7 @@ def _advance_batch(Y, modes, times, dt, n_steps, accel, P, O, events, n_events, 
 def _observables(Y, modes, accel, P, O, out):
     """psi, theta, phi, body angular velocity (3), normal forces (2) per member."""
     for j in range(Y.shape[0]):
-        psi, theta, phi, _, _, nR, nL, _ = S.observe(Y[j], modes[j], accel[j], 0.0, P, O[j])
+        psi, theta, phi, _, _, nR, nL, _ = S.observe(Y[j], modes[j], accel[j], 0.0, P[j], O[j])
         R = S.rotation((Y[j, 0], Y[j, 1], Y[j, 2], Y[j, 3]))
         wb = S.matTvec(R, (Y[j, 4], Y[j, 5], Y[j, 6]))
         out[j, 0], out[j, 1], out[j, 2] = psi, theta, phi
@@ -145,21 +152,27 @@ def _observables(Y, modes, accel, P, O, out):
         out[j, 6], out[j, 7] = nR, nL
 
 
-RAW_COLUMNS = ("psi", "theta", "phi", "omega_x", "omega_y", "omega_z", "v", "v_des", "right_down", "left_down")
+RAW_COLUMNS = ("psi", "theta", "phi", "omega_x", "omega_y", "omega_z", "v", "v_des", "right_down", "left_down", "accel")
+# White-noise standard deviation at sensor_noise = 1 (SI units; phone-grade MEMS gyro and accelerometer, an
+# attitude estimate, a wheel-speed count at 20 Hz; docs/suitcase.md#realistic-suitcases)
+SENSOR_NOISE = {"psi": 0.005, "theta": 0.005, "phi": 0.005, "omega_x": 0.002, "omega_y": 0.002, "omega_z": 0.002,
+                "v": 0.05, "v_des": 0.0, "right_down": 0.0, "left_down": 0.0, "accel": 0.05}
 
 
 @numba.njit(cache=True)
-def _fill_observations(obs, Y, v_des, modes, pitch0, index, scale, bound, out):
+def _fill_observations(obs, Y, v_des, accel, modes, pitch0, index, scale, bound, out):
     """out[j, i] = RAW_COLUMNS[index[i]] / scale[i], finite and clipped to +-bound."""
     for j in range(Y.shape[0]):
         for i in range(index.shape[0]):
             k = index[i]
             if k < 6:
-                value = obs[j, k] - (pitch0 if k == 1 else 0.0)
+                value = obs[j, k] - (pitch0[j] if k == 1 else 0.0)
             elif k == 6:
                 value = Y[j, 8]
             elif k == 7:
                 value = v_des[j]
+            elif k == 10:
+                value = accel[j]
             else:
                 value = float((modes[j] >> (k - 8)) & 1)
             value /= scale[i]
@@ -172,11 +185,12 @@ class SuitcaseTask:
     OBS_FULL = ("psi", "theta", "phi", "omega_x", "omega_y", "omega_z", "v", "v_des", "right_down", "left_down")
     OBS_SENSORS = ("omega_x", "omega_z", "phi", "psi", "v", "v_des")
     SCALES = {"psi": 0.2, "theta": 0.2, "phi": 0.2, "omega_x": 2.0, "omega_y": 2.0, "omega_z": 2.0, "v": 1.0,
-              "v_des": 1.0, "right_down": 1.0, "left_down": 1.0}
+              "v_des": 1.0, "right_down": 1.0, "left_down": 1.0, "accel": 1.0}
 
     def __init__(self, config: SuitcaseTaskConfig, n: int):
         self.config, self.n = config, n
-        self.params = config.vehicle.to_array()
+        self.params = np.tile(config.vehicle.to_array(), (n, 1))  # per member: drawn with domain_randomization
+        self._pitch0 = np.full(n, config.vehicle.pitch0)
         self.Y = np.tile(suitcase_initial_state(config.vehicle, config.desired_speed.low), (n, 1))
         self.modes = np.full(n, S.BOTH, dtype=np.int64)
         self.times = np.zeros(n)
@@ -194,6 +208,7 @@ class SuitcaseTask:
         self._d0 = np.zeros(n)
         self.episode = [dict() for _ in range(n)]
         names = self.OBS_FULL if config.obs_mode == "full" else self.OBS_SENSORS
+        names += ("accel",) if config.actuator_lag > 0 else ()  # a lagged pace: its acceleration is state
         self.obs_names = names
         self._scales = np.array([self.SCALES[k] for k in names])
         raw = {name: i for i, name in enumerate(RAW_COLUMNS)}
@@ -204,6 +219,8 @@ class SuitcaseTask:
                                            max(config.max_accel, config.max_brake)])
         self.observation_space = gym.spaces.Box(-OBS_BOUND, OBS_BOUND, shape=(len(names),), dtype=np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+        self._noise = SensorNoise([config.sensor_noise * SENSOR_NOISE[k] / self.SCALES[k] for k in names], n)
+        self._lag = ActuatorLag(config.actuator_lag, config.control_dt, n, 0.0)
         self._refresh()
 
     def _refresh(self) -> None:
@@ -211,13 +228,14 @@ class SuitcaseTask:
 
     def observe(self) -> np.ndarray:
         out = np.empty((self.n, len(self._obs_index)), dtype=np.float32)
-        _fill_observations(self._obs, self.Y, self.v_des, self.modes, self.config.vehicle.pitch0, self._obs_index,
+        _fill_observations(self._obs, self.Y, self.v_des, self.accel, self.modes, self._pitch0, self._obs_index,
                            self._scales, OBS_BOUND, out)
-        return out
+        return self._noise.add(out, OBS_BOUND)
 
     def reset_member(self, i: int, rng: np.random.Generator, options: dict | None) -> None:
         cfg = self.config
         opts = _reset_options(options)
+        vehicle = randomized_suitcase(cfg.vehicle, rng) if cfg.domain_randomization else cfg.vehicle
         v_des = cfg.desired_speed.sample(rng)
         d0 = cfg.obstacle_diameter.sample(rng)
         side = "left" if rng.random() < 0.5 else "right"
@@ -231,18 +249,21 @@ class SuitcaseTask:
         distance = real("reset option distance", opts.get("distance", distance), 0.0, None, unit="m")
         lift = real("reset option lift", opts.get("lift", 0.0), 0.0, None, unit="m")
         try:
-            self.Y[i] = suitcase_initial_state(cfg.vehicle, v0, lift=lift)
+            self.Y[i] = suitcase_initial_state(vehicle, v0, lift=lift)
         except ValueError as err:
             raise ValueError(f"reset option {err}") from None
-        self.O[i] = SuitcaseObstacle(d0, side, distance).to_array(cfg.vehicle) if d0 > 0 else NO_OBSTACLE
-        touching = S.touching_wheels(self.Y[i], self.params, self.O[i])
-        self.modes[i] = S.consistent_mode(self.Y[i], touching, 0.0, 0.0, self.params, self.O[i])[0]
+        self.params[i], self._pitch0[i] = vehicle.to_array(), vehicle.pitch0
+        self.O[i] = SuitcaseObstacle(d0, side, distance).to_array(vehicle) if d0 > 0 else NO_OBSTACLE
+        touching = S.touching_wheels(self.Y[i], self.params[i], self.O[i])
+        self.modes[i] = S.consistent_mode(self.Y[i], touching, 0.0, 0.0, self.params[i], self.O[i])[0]
         self.times[i] = 0.0
         self.v_des[i] = v_des
         self.accel[i] = 0.0
         self.status[i] = S.OK
         self.episode[i] = {"v0": v0, "v_des": v_des, "d0": d0, "side": side, "distance": distance}
         self._d0[i] = d0
+        self._lag.reset(i)
+        self._noise.reset(i, rng)  # after the episode's draws: noise never shifts them
         self._refresh()
 
     def member_info(self, i: int) -> dict:
@@ -255,6 +276,8 @@ class SuitcaseTask:
         cfg = self.config
         act = actions[:, 0]
         a = np.where(act >= 0, act * cfg.max_accel, act * cfg.max_brake)
+        if self._lag.active:
+            a = self._lag.apply(a, active)
         v = self.Y[:, 8]
         v_next = np.clip(v + a * cfg.control_dt, cfg.min_speed, self.v_des + cfg.speed_margin)
         self.accel = np.where(active, (v_next - v) / cfg.control_dt, 0.0)
@@ -272,6 +295,7 @@ class SuitcaseTask:
         _rewards(self.Y, self._obs, self.accel, self.v_des, failed, active, self._events, self._n_events,
                  self._reward_constants, self._terms, self._reward, self._impacts)
         self._failed = failed
+        self._noise.draw(active)
         return self._reward.copy(), failed.copy()
 
     def _cause(self, i: int) -> str:
@@ -309,8 +333,15 @@ def _reset_options(options) -> dict:
     return dict(options)
 
 
-def _config(kwargs: dict[str, Any]) -> SuitcaseTaskConfig:
-    return build_config(SuitcaseTaskConfig, "SuitcaseSpeed-v0", {}, kwargs)
+# What a deployed helper (a phone in the walker's pocket, a motorised case) faces: a case it does not
+# know, drawn per episode; noisy sensors only; a pace that follows the command with a lag.
+REALISTIC_DEFAULTS: dict[str, Any] = {"obs_mode": "sensors", "domain_randomization": True, "sensor_noise": 1.0,
+                                      "actuator_lag": 0.2}
+
+
+def _config(kwargs: dict[str, Any], defaults: dict[str, Any] | None = None,
+            env_id: str = "SuitcaseSpeed-v0") -> SuitcaseTaskConfig:
+    return build_config(SuitcaseTaskConfig, env_id, defaults or {}, kwargs)
 
 
 class SuitcaseSpeedEnv(TaskEnv):
@@ -399,6 +430,61 @@ class SuitcaseSpeedEnv(TaskEnv):
         self._setup(config, SuitcaseTask(config, 1), render_mode)
 
 
+class SuitcaseSpeedRealisticEnv(TaskEnv):
+    """
+    ## Description
+
+    `SuitcaseSpeed-v0` as a deployed controller would face it: every episode draws a new case,
+    unknown to the controller, from `SUITCASE_RANGES` (docs/suitcase.md#realistic-suitcases: box
+    50-78 x 35-52 x 20-30 cm, 5-23 kg, handle pulled out 35-45 cm beyond the box, hand height
+    0.72-0.84 m; uniform-box inertias); the controller sees the sensor observations only
+    (`obs_mode="sensors"`) with white noise (`sensor_noise=1`: `SENSOR_NOISE`, 0.002 rad/s on the
+    gyro rates, 0.005 rad on the angles, 0.05 m/s on the speed and 0.05 m/s^2 on the acceleration);
+    the walking pace follows the command with a first-order lag of tau = 0.2 s.
+
+    ## Action space
+
+    As `SuitcaseSpeed-v0`; the commanded acceleration reaches the pace through the lag (the mean of
+    the lagged value over each control step is applied, trailer_gym.envs.sensors).
+
+    ## Observation space
+
+    `Box(-100, 100, (7,), float32)`: the six sensor entries of `SuitcaseSpeed-v0` (roll and yaw
+    rates, roll and handle yaw angles, speed, desired speed) plus the walking acceleration (m/s^2,
+    scale 1; the lagged pace's state), each with its noise.
+
+    ## Rewards, Starting state, Episode end
+
+    As `SuitcaseSpeed-v0`.
+
+    ## Arguments
+
+    As `SuitcaseSpeed-v0`, with the realistic settings as defaults (`domain_randomization`,
+    `sensor_noise`, `actuator_lag`, `obs_mode` can be changed by name).
+
+    ## Version history
+
+    - v0: initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 20}
+
+    def __init__(self, render_mode: str | None = None, **kwargs):
+        config = _config(kwargs, REALISTIC_DEFAULTS, "SuitcaseSpeedRealistic-v0")
+        self._setup(config, SuitcaseTask(config, 1), render_mode)
+
+
+class SuitcaseSpeedRealisticVectorEnv(TaskVectorEnv):
+    """Native vector version of `SuitcaseSpeedRealisticEnv`."""
+
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int, autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+                 max_episode_steps: int | None = None, render_mode: str | None = None, **kwargs):
+        self._init_task(lambda: _config(kwargs, REALISTIC_DEFAULTS, "SuitcaseSpeedRealistic-v0"), SuitcaseTask,
+                        num_envs, max_episode_steps, EPISODE_STEPS, autoreset_mode, render_mode)
+
+
 class SuitcaseSpeedVectorEnv(TaskVectorEnv):
     """Native vector version of `SuitcaseSpeedEnv`."""
 
@@ -412,6 +498,8 @@ class SuitcaseSpeedVectorEnv(TaskVectorEnv):
 
 document_config(SuitcaseSpeedEnv, SuitcaseTaskConfig)
 document_config(SuitcaseSpeedVectorEnv, SuitcaseTaskConfig, extra=VECTOR_ENV_PARAMS)
+document_config(SuitcaseSpeedRealisticEnv, SuitcaseTaskConfig, REALISTIC_DEFAULTS)
+document_config(SuitcaseSpeedRealisticVectorEnv, SuitcaseTaskConfig, REALISTIC_DEFAULTS, extra=VECTOR_ENV_PARAMS)
 
 
 @numba.njit(cache=True)

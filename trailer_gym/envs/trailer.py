@@ -14,6 +14,13 @@ _DAMPER_DEFAULTS: dict[str, Any] = {"task": "damper", "desired_speed": Range(12.
                                      "hitch_force_ref": 500.0}
 
 
+# What a deployed controller faces (docs/model.md#realistic-variants): a vehicle it does not know,
+# drawn per episode; sensors only, with noise; a lagged actuator.
+_REALISTIC = {"obs_mode": "sensors", "domain_randomization": True, "sensor_noise": 1.0}
+_SPEED_REALISTIC_DEFAULTS = {**_SPEED_DEFAULTS, **_REALISTIC, "actuator_lag": 0.15}  # brake-pressure build-up
+_DAMPER_REALISTIC_DEFAULTS = {**_DAMPER_DEFAULTS, **_REALISTIC, "actuator_lag": 0.03}  # a semi-active damper's response
+
+
 def _config(env_id: str, defaults: dict[str, Any], kwargs: dict[str, Any]) -> TrailerTaskConfig:
     return build_config(TrailerTaskConfig, env_id, defaults, kwargs, fixed={"task"})
 
@@ -180,6 +187,70 @@ class TrailerHitchDamperEnv(TaskEnv):
         self._setup(config, TrailerTask(config, 1), render_mode)
 
 
+REALISTIC_DOC = """
+    ## Description
+
+    `{base}` as a deployed controller would face it: every episode draws a new vehicle, unknown to
+    the controller, from the realistic ranges of docs/model.md#realistic-parameter-ranges (mass
+    500-3500 kg, towing length, hitch offset e, load box and so the inertias, track, strut height,
+    suspension, hitch stiffness, tyre cornering stiffness; the load height f as in `{base}`); the
+    controller sees the sensor observations only (`obs_mode="sensors"`) with white noise
+    (`sensor_noise=1`: the standard deviations of `SENSOR_NOISE`, e.g. 0.002 rad/s on the rates,
+    0.05 m/s^2 on the accelerations, 0.003 rad on the hitch angle, 0.05 m/s on the speed); and its
+    actuator responds with a first-order lag of {lag_text}.
+
+    ## Action space
+
+    As `{base}`; the command reaches the vehicle through the lag (the mean of the lagged actuator over
+    each control step is applied, trailer_gym.envs.sensors).
+
+    ## Observation space
+
+    {obs_text}
+
+    ## Rewards, Starting state, Episode end
+
+    As `{base}` (the same reward terms and bounds, the same scenario draws, the same limits).
+
+    ## Arguments
+
+    As `{base}`; the realistic settings are the defaults here and can be changed by name
+    (`sensor_noise`, `actuator_lag`, `domain_randomization`, `obs_mode`).
+
+    ## Version history
+
+    - v0: initial version.
+    """
+
+
+class TrailerSpeedRealisticEnv(TaskEnv):
+    __doc__ = REALISTIC_DOC.format(
+        base="TrailerSpeed-v0", lag_text="tau = 0.15 s (the build-up of brake pressure and engine torque)",
+        obs_text="`Box(-100, 100, (7,), float32)`: the six sensor entries of `TrailerSpeed-v0` (yaw rate, roll "
+                 "rate, lateral acceleration, hitch angle, speed, desired speed) plus the applied acceleration "
+                 "(scale 2 m/s^2; a lagged drive's state, as an accelerometer gives it), each with its noise.")
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 20}
+
+    def __init__(self, render_mode: str | None = None, **kwargs):
+        config = _config("TrailerSpeedRealistic-v0", _SPEED_REALISTIC_DEFAULTS, kwargs)
+        self._setup(config, TrailerTask(config, 1), render_mode)
+
+
+class TrailerHitchDamperRealisticEnv(TaskEnv):
+    __doc__ = REALISTIC_DOC.format(
+        base="TrailerHitchDamper-v0", lag_text="tau = 0.03 s (a semi-active damper's response time)",
+        obs_text="`Box(-100, 100, (7,), float32)`: the sensor entries of `TrailerHitchDamper-v0` (yaw rate, roll "
+                 "rate, lateral acceleration, hitch angle, speed, desired speed, the applied damper setting), "
+                 "with noise on the measured ones.")
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 20}
+
+    def __init__(self, render_mode: str | None = None, **kwargs):
+        config = _config("TrailerHitchDamperRealistic-v0", _DAMPER_REALISTIC_DEFAULTS, kwargs)
+        if config.vehicle.rigid_hitch:
+            raise ValueError("TrailerHitchDamperRealistic-v0 needs a compliant hitch (vehicle.k1 finite)")
+        self._setup(config, TrailerTask(config, 1), render_mode)
+
+
 class _TrailerVectorEnv(TaskVectorEnv):
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
     _env_id = ""
@@ -203,7 +274,24 @@ class TrailerHitchDamperVectorEnv(_TrailerVectorEnv):
     _env_id, _defaults = "TrailerHitchDamper-v0", _DAMPER_DEFAULTS
 
 
+class TrailerSpeedRealisticVectorEnv(_TrailerVectorEnv):
+    """Native vector version of `TrailerSpeedRealisticEnv`."""
+
+    _env_id, _defaults = "TrailerSpeedRealistic-v0", _SPEED_REALISTIC_DEFAULTS
+
+
+class TrailerHitchDamperRealisticVectorEnv(_TrailerVectorEnv):
+    """Native vector version of `TrailerHitchDamperRealisticEnv`."""
+
+    _env_id, _defaults = "TrailerHitchDamperRealistic-v0", _DAMPER_REALISTIC_DEFAULTS
+
+
 document_config(TrailerSpeedEnv, TrailerTaskConfig, _SPEED_DEFAULTS, {"task"})
 document_config(TrailerHitchDamperEnv, TrailerTaskConfig, _DAMPER_DEFAULTS, {"task"})
 document_config(TrailerSpeedVectorEnv, TrailerTaskConfig, _SPEED_DEFAULTS, {"task"}, VECTOR_ENV_PARAMS)
 document_config(TrailerHitchDamperVectorEnv, TrailerTaskConfig, _DAMPER_DEFAULTS, {"task"}, VECTOR_ENV_PARAMS)
+document_config(TrailerSpeedRealisticEnv, TrailerTaskConfig, _SPEED_REALISTIC_DEFAULTS, {"task"})
+document_config(TrailerHitchDamperRealisticEnv, TrailerTaskConfig, _DAMPER_REALISTIC_DEFAULTS, {"task"})
+document_config(TrailerSpeedRealisticVectorEnv, TrailerTaskConfig, _SPEED_REALISTIC_DEFAULTS, {"task"}, VECTOR_ENV_PARAMS)
+document_config(TrailerHitchDamperRealisticVectorEnv, TrailerTaskConfig, _DAMPER_REALISTIC_DEFAULTS, {"task"},
+                VECTOR_ENV_PARAMS)

@@ -16,6 +16,7 @@ import numba
 import numpy as np
 
 from trailer_gym.common.validation import boolean, integer, one_of, real
+from trailer_gym.envs.sensors import ActuatorLag, SensorNoise
 from trailer_gym.trailer.analysis import rk4_stable_dt
 from trailer_gym.trailer import kernel as core
 from trailer_gym.trailer.road import NO_OBSTACLE, Obstacle
@@ -100,6 +101,8 @@ class TrailerTaskConfig:
     yaw_rate_ref: float = 0.2  # [rad/s] penalty scale of the yaw rate
     hitch_ref: float = 0.05  # [m] penalty scale of the hitch displacement u
     hitch_force_ref: float = 2000.0  # [N] penalty scale of the hitch force
+    sensor_noise: float = 0.0  # multiple of SENSOR_NOISE added to the observations (0: exact; realistic ids: 1)
+    actuator_lag: float = 0.0  # [s] first-order time constant of the actuator (0: instant; realistic ids: see env)
 
     def __post_init__(self):
         one_of("task", self.task, ("speed", "damper"))
@@ -119,6 +122,8 @@ class TrailerTaskConfig:
             real(name, getattr(self, name), 0.0)
         real("c1_max", self.c1_max, self.c1_min, low_open=True, unit="N s/m (above c1_min)")
         integer("substeps", self.substeps, 1, 10_000)
+        real("sensor_noise", self.sensor_noise, 0.0, 100.0, unit="(multiple of SENSOR_NOISE)")
+        real("actuator_lag", self.actuator_lag, 0.0, 10.0, unit="s")
         if self.desired_speed.low < self.min_speed:
             raise ValueError(f"desired_speed must stay >= min_speed = {self.min_speed} m/s, got {self.desired_speed}")
         if not (self.obstacle_diameter.low >= 0 and self.obstacle_diameter.high < 2 * self.tyre_radius):
@@ -200,11 +205,16 @@ def _lateral_velocity_of_C(x, p):
     return -sps * vX + cps * vY
 
 
-RAW_COLUMNS = ("psi", "theta", "phi", "u", "psi_d", "theta_d", "phi_d", "u_d", "s", "v", "v_des", "a_lat", "c1")
+RAW_COLUMNS = ("psi", "theta", "phi", "u", "psi_d", "theta_d", "phi_d", "u_d", "s", "v", "v_des", "a_lat", "c1", "accel")
+# White-noise standard deviation of each observed quantity at sensor_noise = 1 (SI units; order-of-magnitude
+# grades of automotive MEMS gyros and accelerometers, a hitch-angle encoder and a wheel-speed sensor at 20 Hz;
+# docs/model.md#realistic-variants). Commanded or known values (v_des, c1) carry none.
+SENSOR_NOISE = {"psi": 0.003, "theta": 0.003, "phi": 0.003, "u": 0.002, "psi_d": 0.002, "theta_d": 0.002,
+                "phi_d": 0.002, "u_d": 0.01, "v": 0.05, "v_des": 0.0, "a_lat": 0.05, "c1": 0.0, "accel": 0.05}
 
 
 @numba.njit(cache=True)
-def _fill_observations(x, v_des, a_lat, params, c1_min, c1_max, index, scale, bound, out):
+def _fill_observations(x, v_des, a_lat, accel, params, c1_min, c1_max, index, scale, bound, out):
     """out[j, i] = RAW_COLUMNS[index[i]] / scale[i], finite and clipped to +-bound."""
     for j in range(x.shape[0]):
         for i in range(index.shape[0]):
@@ -215,8 +225,10 @@ def _fill_observations(x, v_des, a_lat, params, c1_min, c1_max, index, scale, bo
                 value = v_des[j]
             elif k == 11:
                 value = a_lat[j]
-            else:
+            elif k == 12:
                 value = (params[j, 9] - c1_min) / (c1_max - c1_min)
+            else:
+                value = accel[j]
             value /= scale[i]
             if not math.isfinite(value):  # only a member whose episode has just ended can get here
                 value = 0.0
@@ -246,6 +258,8 @@ class TrailerTask:
         self._obs_index = np.array([raw[name] for name in self.obs_names])
         self._obs_scale = np.array([self.SCALES[name] for name in self.obs_names])
         self._obs = np.empty((n, len(self.obs_names)), dtype=np.float32)
+        self._noise = SensorNoise([config.sensor_noise * SENSOR_NOISE[k] / self.SCALES[k] for k in self.obs_names], n)
+        self._lag = ActuatorLag(config.actuator_lag, config.control_dt, n, 0.0 if config.task == "speed" else config.c1_min)
         self._k = self._constants()
         self._terms = np.zeros((n, len(REWARD_TERMS)))
         self._out = np.zeros((n, len(OUT_COLUMNS)))
@@ -260,12 +274,15 @@ class TrailerTask:
     OBS_FULL = ("psi", "theta", "phi", "u", "psi_d", "theta_d", "phi_d", "u_d", "v", "v_des", "c1")  # see RAW_COLUMNS
     OBS_SENSORS = ("psi_d", "phi_d", "a_lat", "psi", "v", "v_des", "c1")
     SCALES = {"psi": 0.1, "theta": 0.05, "phi": 0.1, "u": 0.05, "psi_d": 0.5, "theta_d": 0.5, "phi_d": 0.5,
-              "u_d": 0.25, "v": 10.0, "v_des": 10.0, "a_lat": 5.0, "c1": 1.0}
+              "u_d": 0.25, "v": 10.0, "v_des": 10.0, "a_lat": 5.0, "c1": 1.0, "accel": 2.0}
 
     @property
     def obs_names(self) -> tuple[str, ...]:
         names = self.OBS_FULL if self.config.obs_mode == "full" else self.OBS_SENSORS
-        return names if self.config.task == "damper" else names[:-1]
+        if self.config.task == "damper":  # the damper's own setting is its state (lagged or not)
+            return names
+        # a lagged drive: its applied acceleration (an accelerometer) is part of the state
+        return names[:-1] + (("accel",) if self.config.actuator_lag > 0 else ())
 
     def _observation_space(self) -> gym.spaces.Box:
         k = len(self.obs_names)
@@ -273,9 +290,9 @@ class TrailerTask:
 
     def observe(self) -> np.ndarray:
         cfg = self.config
-        _fill_observations(self.x, self.v_des, self.a_lat, self.params, cfg.c1_min, cfg.c1_max, self._obs_index,
-                           self._obs_scale, OBS_BOUND, self._obs)
-        return self._obs.copy()
+        _fill_observations(self.x, self.v_des, self.a_lat, self.accel, self.params, cfg.c1_min, cfg.c1_max,
+                           self._obs_index, self._obs_scale, OBS_BOUND, self._obs)
+        return self._noise.add(self._obs, OBS_BOUND).copy()
 
     # ------------------------------------------------------------------ episodes
     def reset_member(self, i: int, rng: np.random.Generator, options: dict | None) -> None:
@@ -325,6 +342,8 @@ class TrailerTask:
         self.a_lat[i] = 0.0
         self.episode[i] = {"v0": v0, "v_des": v_des, "d0": d0, "side": side, "distance": distance, "load_height": vehicle.f}
         self._d0[i] = d0
+        self._lag.reset(i)
+        self._noise.reset(i, rng)  # after the episode's draws: noise never shifts them
 
     def member_info(self, i: int) -> dict:
         info = {f"reward_{t}": 0.0 for t in REWARD_TERMS}
@@ -341,10 +360,16 @@ class TrailerTask:
         return np.array([derived[name] if name in derived else getattr(cfg, name) for name in TASK_CONSTANTS])
 
     def step(self, actions: np.ndarray, active: np.ndarray):
-        if self.config.task == "damper":  # the action sets the damper of eq. (6)'s hitch force
-            c1 = self.config.c1_min + 0.5 * (actions[:, 0] + 1.0) * (self.config.c1_max - self.config.c1_min)
-            self.params[:, 9] = np.where(active, c1, self.params[:, 9])
+        cfg = self.config
         act = actions[:, 0]
+        if cfg.task == "damper":  # the action sets the damper of eq. (6)'s hitch force
+            c1 = cfg.c1_min + 0.5 * (act + 1.0) * (cfg.c1_max - cfg.c1_min)
+            if self._lag.active:
+                c1 = self._lag.apply(c1, active)
+            self.params[:, 9] = np.where(active, c1, self.params[:, 9])
+        elif self._lag.active:  # lag the commanded acceleration, then map it back to the kernel's action scale
+            a = self._lag.apply(np.where(act >= 0, act * cfg.max_accel, act * cfg.max_brake), active)
+            act = np.where(a >= 0, a / cfg.max_accel, a / cfg.max_brake)
         if self.n >= core.PARALLEL_THRESHOLD:  # read-only inputs let the parallel kernel scale (core.readonly)
             ro = self._readonly
             _task_step_parallel(self.x, ro["params"], ro["obstacles"], ro["v_des"], ro["v_resolved"],
@@ -356,6 +381,7 @@ class TrailerTask:
                               self._out, *_NO_RECORDS)
         failed = self._out[:, O.failed] > 0
         self._failed = failed
+        self._noise.draw(active)
         return self._reward.copy(), failed
 
     def step_infos(self) -> dict[str, np.ndarray]:

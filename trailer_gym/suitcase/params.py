@@ -105,3 +105,27 @@ class SuitcaseParams:
 
 
 SUITCASE_PARAM_NAMES = tuple(f_.name for f_ in dataclasses.fields(SuitcaseParams))
+
+
+# Realistic suitcases (docs/suitcase.md#realistic-suitcases): from a small cabin case to a large checked
+# one (airlines' usual cabin limit is about 55 x 40 x 20 cm, checked cases run to ~78 cm), loaded up to
+# the common 23 kg checked-bag allowance; walkers of different heights pull the handle out differently.
+SUITCASE_RANGES = {  # name: (low, high), uniform
+    "box_length": (0.50, 0.78),  # [m] along the handle
+    "box_width": (0.35, 0.52),  # [m] along the axle
+    "box_depth": (0.20, 0.30),  # [m]
+    "m": (5.0, 23.0),  # [kg]
+    "handle_extension": (0.35, 0.45),  # [m] of handle beyond the box: l = box_length + extension
+    "H": (0.72, 0.84),  # [m] hand height (below the shortest l = 0.85 m)
+}
+WHEEL_INSET = 0.03  # [m] wheel contacts inside the box's side faces (the default case: 0.40 / 2 - 0.03 = 0.17)
+
+
+def randomized_suitcase(base: SuitcaseParams, rng: np.random.Generator) -> SuitcaseParams:
+    """A suitcase drawn from SUITCASE_RANGES (uniform box, wheels at its bottom rear corners);
+    ``base`` gives the wheels, contact law and gravity. The default case is the draw (0.55, 0.40,
+    0.20, 10 kg, 0.40, 0.80)."""
+    draw = {name: rng.uniform(low, high) for name, (low, high) in SUITCASE_RANGES.items()}
+    L, W, D, m = draw["box_length"], draw["box_width"], draw["box_depth"], draw["m"]
+    return base.replace(m=m, l=L + draw["handle_extension"], b=W / 2 - WHEEL_INSET, e=L / 2, f=D / 2, H=draw["H"],
+                        theta_x=_box_inertia(m, W, D), theta_y=_box_inertia(m, L, D), theta_z=_box_inertia(m, L, W))
