@@ -1,5 +1,5 @@
 # SAC hyperparameters per env id (rl-baselines3-zoo format). Off-policy: one env, a replay buffer.
-trailer_gym/TrailerSpeed-v0:
+trailer_gym/TrailerSpeed-v0: &trailer_speed
   n_envs: 1
   n_timesteps: !!float 1e5
   policy: 'MlpPolicy'
@@ -15,7 +15,7 @@ trailer_gym/TrailerSpeed-v0:
   ent_coef: 'auto'
   policy_kwargs: "dict(log_std_init=-1.0, net_arch=[256, 256])"
 
-trailer_gym/TrailerHitchDamper-v0:  # agents/trained/TrailerHitchDamper-v0 (held-out -7.13 +- 2.9)
+trailer_gym/TrailerHitchDamper-v0: &hitch_damper  # agents/trained/TrailerHitchDamper-v0 (held-out -7.13 +- 2.9)
   n_envs: 8
   n_timesteps: !!float 1.05e5
   policy: 'MlpPolicy'
@@ -31,7 +31,7 @@ trailer_gym/TrailerHitchDamper-v0:  # agents/trained/TrailerHitchDamper-v0 (held
   ent_coef: 'auto_0.01'
   policy_kwargs: "dict(log_std_init=-1.0, net_arch=[256, 256])"
 
-trailer_gym/SuitcaseSpeed-v0:
+trailer_gym/SuitcaseSpeed-v0: &suitcase_speed
   n_envs: 1
   n_timesteps: !!float 5e4
   policy: 'MlpPolicy'
@@ -47,3 +47,7 @@ trailer_gym/SuitcaseSpeed-v0:
   ent_coef: 'auto'
   policy_kwargs: "dict(log_std_init=-1.0, net_arch=[256, 256])"
 
+# the realistic variants (docs/model.md#realistic-variants): the same settings as their v0 task
+trailer_gym/TrailerSpeedRealistic-v0: *trailer_speed
+trailer_gym/TrailerHitchDamperRealistic-v0: *hitch_damper
+trailer_gym/SuitcaseSpeedRealistic-v0: *suitcase_speed
