@@ -10,6 +10,8 @@ import trailer_gym  # noqa: F401
 from trailer_gym.envs import suitcase as suitcase_env
 from trailer_gym.envs import trailer_task
 from trailer_gym.suitcase.params import SUITCASE_RANGES, SuitcaseParams, randomized_suitcase
+from trailer_gym.trailer.analysis import rightmost_root
+from trailer_gym.trailer.params import PARAM_NAMES, TrailerParams
 
 REALISTIC = ["trailer_gym/TrailerSpeedRealistic-v0", "trailer_gym/TrailerHitchDamperRealistic-v0",
              "trailer_gym/SuitcaseSpeedRealistic-v0"]
@@ -120,3 +122,15 @@ def test_the_suitcase_variant_observes_its_acceleration():
 def test_bad_realism_settings_are_refused_by_name(env_id, kwargs, error, words):
     with pytest.raises(error, match=words):
         gym.make(env_id, **kwargs)
+
+
+
+@pytest.mark.parametrize("env_id", REALISTIC[:2])
+def test_realistic_trailers_are_roadworthy(env_id):
+    env = gym.make(env_id)
+    config = env.unwrapped.config
+    for seed in range(8):
+        env.reset(seed=seed)
+        drawn = TrailerParams(**dict(zip(PARAM_NAMES, env.unwrapped.task.params[0].tolist())))
+        vehicle = drawn.replace(c1=config.vehicle.c1)  # the damper task starts its own damper at c1_min
+        assert rightmost_root(vehicle, config.min_speed).real < 0
