@@ -8,7 +8,8 @@ import trailer_gym  # noqa: F401
 from trailer_gym.rl import protocol
 from trailer_gym.rl.baselines import (BASELINE_NAMES, KNOWS, LQRDamper, SkyhookDamper, SwayControl, make_baseline,
                               nominal_env_kwargs, search_constant_damper)
-from trailer_gym.rl.evaluation import episode_metrics, rollout
+from trailer_gym.rl.evaluation import rollout
+from trailer_gym.rl.metrics import episode_metrics
 
 SPEED, DAMPER = "trailer_gym/TrailerSpeed-v0", "trailer_gym/TrailerHitchDamper-v0"
 FAILING = [4, 9, 10, 13, 14, 17]  # training seeds where holding the speed ("none") fails on TrailerSpeed-v0

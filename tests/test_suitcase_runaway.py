@@ -22,7 +22,7 @@ from trailer_gym.suitcase import spatial as S
 from trailer_gym.suitcase.simulation import NO_OBSTACLE, max_step
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
-from fuzz_suitcase import fuzz  # noqa: E402
+from fuzz_envs import fuzz  # noqa: E402
 
 REPRODUCER = dict(v0=1.9786, v_des=1.9786, d0=0.012261, side="right", distance=1.99281)
 ACTIONS = "--++++----+++-+--+---+--++++-+-++--+--+++---+---++++++-+++++++---++++--+--++"
@@ -54,7 +54,7 @@ def test_issue_reproducer_stays_on_the_road_and_bounded():
 
 
 def test_fuzzed_episodes_keep_every_term_within_its_documented_bound():
-    out = fuzz(n_envs=32, n_steps=150, seed=7)
+    out = fuzz("trailer_gym/SuitcaseSpeed-v0", n_steps=32 * 150, n_envs=32, seed=7, wheels=True)  # 150 vector steps
     for term in REWARD_TERMS + ("total",):
         low, high = out["bounds"][term]
         assert low <= out["low"][term] and out["high"][term] <= high, (term, out["low"][term], out["high"][term])

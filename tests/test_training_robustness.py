@@ -17,7 +17,7 @@ import pytest
 pytest.importorskip("stable_baselines3")
 pytest.importorskip("torch")
 
-from trailer_gym.rl import evaluation, training  # noqa: E402
+from trailer_gym.rl import evaluation, runs, training  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 SUITCASE = "trailer_gym/SuitcaseSpeed-v0"
@@ -128,8 +128,8 @@ def _dummy_venv():
 
 def test_run_folders_are_unique_even_when_started_together(tmp_path, monkeypatch):
     with ThreadPoolExecutor(16) as pool:
-        runs = list(pool.map(lambda _: training.new_run_dir(tmp_path, "ppo_X_s0_20260101-000000"), range(32)))
-    assert len(set(runs)) == 32 and all(r.is_dir() for r in runs)
+        folders = list(pool.map(lambda _: runs.new_run_dir(tmp_path, "ppo_X_s0_20260101-000000"), range(32)))
+    assert len(set(folders)) == 32 and all(r.is_dir() for r in folders)
     # two train() calls without run_dir, back to back (the same second): two folders, two models
     monkeypatch.setattr(training, "RUNS_DIR", tmp_path / "runs")
     kw = dict(timesteps=32, n_envs=1, hyperparams=TINY_PPO, progress_bar=False, eval_freq=0)
@@ -142,7 +142,7 @@ def test_an_existing_run_folder_is_never_reused(tmp_path):
     run = training.train(SUITCASE, "ppo", timesteps=32, n_envs=1, hyperparams=TINY_PPO, progress_bar=False,
                          eval_freq=0, run_dir=tmp_path / "run")
     before = (run / "model.zip").read_bytes()
-    with pytest.raises(training.RunError, match="already holds a run"):
+    with pytest.raises(runs.RunError, match="already holds a run"):
         training.train(SUITCASE, "ppo", timesteps=32, n_envs=1, hyperparams=TINY_PPO, progress_bar=False,
                        eval_freq=0, run_dir=run)
     assert (run / "model.zip").read_bytes() == before
@@ -159,7 +159,7 @@ def test_missing_vecnormalize_is_an_error_unless_the_model_is_unnormalised(ppo_r
     bare.mkdir()
     (bare / "model.zip").write_bytes((ppo_run / "model.zip").read_bytes())  # no vecnormalize.pkl beside it
     kw = dict(n_envs=2, hyperparams=TINY_PPO, progress_bar=False, eval_freq=0)
-    with pytest.raises(training.RunError, match=r"no VecNormalize statistics for .*bare/model.zip: looked for "
+    with pytest.raises(runs.RunError, match=r"no VecNormalize statistics for .*bare/model.zip: looked for "
                                                 r".*bare/vecnormalize.pkl; pass --unnormalized"):
         training.train(SUITCASE, "ppo", timesteps=96, resume=bare / "model.zip", run_dir=tmp_path / "r1", **kw)
     assert not (tmp_path / "r1").exists()  # refused before a run folder was made
@@ -185,7 +185,7 @@ def test_truncated_files_are_named(ppo_run, tmp_path, capsys):
     broken.mkdir()
     (broken / "model.zip").write_bytes((ppo_run / "model.zip").read_bytes())
     (broken / "vecnormalize.pkl").write_bytes((ppo_run / "vecnormalize.pkl").read_bytes()[:40])
-    with pytest.raises(training.RunError, match=r"broken/vecnormalize.pkl: not a readable VecNormalize file"):
+    with pytest.raises(runs.RunError, match=r"broken/vecnormalize.pkl: not a readable VecNormalize file"):
         training.train(SUITCASE, "ppo", timesteps=96, n_envs=2, hyperparams=TINY_PPO, progress_bar=False,
                        eval_freq=0, resume=broken / "model.zip", run_dir=tmp_path / "r")
     with pytest.raises(SystemExit) as exit_info:
@@ -194,7 +194,7 @@ def test_truncated_files_are_named(ppo_run, tmp_path, capsys):
     assert exit_info.value.code == 2 and "broken/vecnormalize.pkl: not a readable" in capsys.readouterr().err
     (broken / "vecnormalize.pkl").write_bytes((ppo_run / "vecnormalize.pkl").read_bytes())
     (broken / "model.zip").write_bytes((ppo_run / "model.zip").read_bytes()[:200])
-    with pytest.raises(training.RunError, match=r"broken/model.zip: not a readable PPO model"):
+    with pytest.raises(runs.RunError, match=r"broken/model.zip: not a readable PPO model"):
         training.train(SUITCASE, "ppo", timesteps=96, n_envs=2, hyperparams=TINY_PPO, progress_bar=False,
                        eval_freq=0, resume=broken / "model.zip", run_dir=tmp_path / "r2")
 

@@ -18,15 +18,18 @@ import time
 from pathlib import Path
 
 from trailer_gym.rl.baselines import DEFAULT_BASELINES
-from trailer_gym.rl.evaluation import EVAL_SEED, evaluate
-from trailer_gym.rl.training import DEFAULT_ENV, canonical_id, new_run_dir, positive_int, train
+from trailer_gym.rl.config import ALGOS, DEFAULT_ENV, canonical_id, positive_int
+from trailer_gym.rl.evaluation import evaluate
+from trailer_gym.rl.protocol import TEST_SEED
+from trailer_gym.rl.runs import new_run_dir
+from trailer_gym.rl.training import train
 
 
 def main(argv: list[str] | None = None) -> str:
     p = argparse.ArgumentParser(prog="train.py --demo", description="train PPO briefly, evaluate against the baselines",
                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--env", default=DEFAULT_ENV)
-    p.add_argument("--algo", default="ppo", choices=["ppo", "sac", "td3"])
+    p.add_argument("--algo", default="ppo", choices=ALGOS)
     p.add_argument("--timesteps", type=positive_int, default=150_000)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--episodes", type=positive_int, default=32)
@@ -43,7 +46,7 @@ def main(argv: list[str] | None = None) -> str:
     t_train = time.time() - t0
     print(f"trained {args.algo} for {args.timesteps} steps in {t_train:.0f} s ({args.timesteps / t_train:.0f} steps/s): {run}")
     text = evaluate(env_id, [f"{args.algo}={run}", *DEFAULT_BASELINES[env_id]], episodes=args.episodes,
-                    seed=EVAL_SEED, out=out / "eval")
+                    seed=TEST_SEED, out=out / "eval")
     print(f"demo done in {time.time() - t0:.0f} s")
     return text
 

@@ -1,29 +1,19 @@
 """Evaluate trained models and baselines on the same held-out episodes (``python evaluate.py``).
 
 Every controller runs on one native vector env whose member i is seeded ``seed + i`` (one episode
-each), so all controllers meet exactly the same vehicles, speeds and obstacles. Per episode:
-
-return; failure (any termination) and roll-over / tip-over; peak |phi| and |psi| [deg]; peak
-load-transfer ratio (trailers); settling time [s] of the snaking: the time after which |psi|
-stays below 0.5 deg (0 if it never exceeds it, NaN if it is still above at the end or the episode
-failed); mean speed [m/s]; control effort (speed tasks: mean |a| [m/s^2]; damper: mean c1 [N s/m]).
-
-Table: mean and 95 % confidence half-width (Student t over episodes; rates with their Wilson score
-interval, scipy.stats.binomtest), in
-markdown (results.md) and CSV (results.csv). Plots: time histories of every controller on the same
+each; default seeds the test block, ``protocol.TEST_SEED`` on), so all controllers meet exactly the
+same vehicles, speeds and obstacles. The per-episode metrics and the table (results.md,
+results.csv) come from ``trailer_gym.rl.metrics``. Plots: time histories of every controller on the same
 episode (seed ``seed``; psi, phi, speed or c1, wheel loads) and a success map over (v0, d0) per
-controller (reset options on a grid, ``--map-reps`` seeds per cell; success = no failure and no
-sustained snaking, |psi| < 3 deg over the last 5 s). ``--video`` records one
-episode per controller with RecordVideo where the env can render (guarded).
+controller (reset options on a grid, ``--map-reps`` seeds per cell; success:
+``metrics.SUCCESS_DEFINITION``). ``--video`` records one episode per controller with RecordVideo
+where the env can render (guarded).
 """
 
 from __future__ import annotations
 
 import argparse
-import csv
-import math
 import sys
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -34,9 +24,10 @@ import yaml
 import trailer_gym  # noqa: F401
 
 from trailer_gym.rl.baselines import BASELINE_NAMES, DEFAULT_BASELINES, KNOWS, is_baseline, make_baseline
-
-SETTLE_DEG = 0.5
-EVAL_SEED = 20_000  # held out: training uses seeds from 0, the EvalCallback 10000+
+from trailer_gym.rl.config import DefaultsHelpFormatter, canonical_id, non_negative_int, parse_literal, positive_int
+from trailer_gym.rl.metrics import SUCCESS_DEFINITION, Rollout, episode_metrics, still_snaking, write_table
+from trailer_gym.rl.protocol import TEST_SEED
+from trailer_gym.rl.runs import RunError, algo_class, find_vecnormalize, load_model, load_vecnormalize
 
 
 # ---------------------------------------------------------------------------------------- controllers
@@ -50,8 +41,6 @@ class ModelController:
     unreadable one names the file."""
 
     def __init__(self, path: str | Path, name: str | None = None, unnormalized: bool = False):
-        from trailer_gym.rl.training import algo_class, find_vecnormalize, load_model, load_vecnormalize
-
         path = Path(path)
         run = path if path.is_dir() else path.parent
         if path.is_dir():
@@ -85,15 +74,11 @@ class ModelController:
     def check_env(self, env, env_id: str) -> None:
         """Refuse an env the model was not trained for (another id, another obs_mode or observation
         shape) with a message naming what the model expects, before a broadcast error could."""
-        from trailer_gym.rl.training import RunError, canonical_id
-
         trained_id = self.config.get("env_id")
         if trained_id and canonical_id(trained_id) != canonical_id(env_id):
             raise RunError(f"model {self.name} was trained on {trained_id}, not {env_id}: pass --env {trained_id}")
         env_kwargs = (self.config.get("hyperparams") or {}).get("env_kwargs") or {}
         if isinstance(env_kwargs, str):
-            from trailer_gym.rl.training import parse_literal
-
             env_kwargs = parse_literal(env_kwargs) or {}
         expected_mode = env_kwargs.get("obs_mode", "full") if self.config else None
         task = getattr(env, "task", None) or getattr(getattr(env, "unwrapped", None), "task", None)
@@ -117,7 +102,6 @@ class ModelController:
 def make_controller(spec: str, env, env_id: str, unnormalized: bool = False):
     """A baseline by name (``BASELINE_NAMES``, ``constant:<c1>``) or a model (run folder or .zip), optionally
     labelled ``LABEL=...``; anything else is an error listing the valid baseline names."""
-    from trailer_gym.rl.training import RunError
 
     label, _, target = spec.partition("=") if "=" in spec and not spec.startswith("constant:") else ("", "", spec)
     if is_baseline(target):
@@ -154,16 +138,6 @@ def _true_angles(task) -> tuple[np.ndarray, np.ndarray]:
     if hasattr(task, "x"):
         return task.x[:, 0].copy(), task.x[:, 2].copy()
     return task._obs[:, 0].copy(), task._obs[:, 2].copy()
-
-
-@dataclass
-class Rollout:
-    dt: float
-    returns: np.ndarray
-    failed: np.ndarray
-    causes: list
-    length: np.ndarray
-    hist: dict[str, np.ndarray] = field(default_factory=dict)  # (T, n) each
 
 
 def rollout(env_id: str, controller_spec: str, seeds: list[int], options: list[dict | None] | None = None,
@@ -210,109 +184,7 @@ def rollout(env_id: str, controller_spec: str, seeds: list[int], options: list[d
         if not alive.any():
             break
     venv.close()
-    out = Rollout(dt, returns, failed, causes, length, {k: np.array(v) for k, v in hist.items()})
-    out.damper = damper
-    return out, ctl
-
-
-def episode_metrics(ro: Rollout) -> dict[str, np.ndarray]:
-    h = ro.hist
-    alive = h["alive"]
-    mask = lambda a: np.where(alive, a, np.nan)  # noqa: E731
-    psi_deg, phi_deg = np.degrees(np.abs(mask(h["psi"]))), np.degrees(np.abs(mask(h["phi"])))
-    T, n = alive.shape
-    settle = np.full(n, np.nan)
-    for i in range(n):
-        if ro.failed[i]:
-            continue
-        above = np.flatnonzero(psi_deg[: ro.length[i], i] >= SETTLE_DEG)
-        if above.size == 0:
-            settle[i] = 0.0
-        elif above[-1] < ro.length[i] - 1:
-            settle[i] = (above[-1] + 1) * ro.dt
-    rolled = np.array([c == "rolled_over" for c in ro.causes])
-    effort = np.nanmean(mask(h["c1"]), axis=0) if ro.damper else np.nanmean(np.abs(mask(h["acceleration"])), axis=0)
-    return {"return": ro.returns, "failure_rate": ro.failed.astype(float), "rollover_rate": rolled.astype(float),
-            "peak_roll_deg": np.nanmax(phi_deg, axis=0), "peak_yaw_deg": np.nanmax(psi_deg, axis=0),
-            "peak_ltr": np.nanmax(mask(h["load_transfer"]), axis=0) if np.isfinite(h["load_transfer"]).any()
-            else np.full(n, np.nan),
-            "settling_time_s": settle, "settled_rate": np.isfinite(settle).astype(float),
-            "mean_speed": np.nanmean(mask(h["speed"]), axis=0), "effort": effort}
-
-
-def mean_ci(values: np.ndarray) -> tuple[float, float, int]:
-    from scipy import stats
-
-    v = np.asarray(values, float)
-    v = v[np.isfinite(v)]
-    if v.size == 0:
-        return math.nan, math.nan, 0
-    if v.size == 1:
-        return float(v[0]), math.nan, 1
-    half = float(stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / math.sqrt(v.size))
-    return float(v.mean()), half, int(v.size)
-
-
-def rate_ci(outcomes: np.ndarray) -> tuple[float, float, float, int]:
-    """A rate (share of episodes with outcome 1) and its 95 % Wilson score interval (scipy's binomtest):
-    (rate, low, high, n); bounded to [0, 1] and not degenerate at 0 or 1 events, unlike a t interval."""
-    from scipy.stats import binomtest
-
-    v = np.asarray(outcomes, float)
-    v = v[np.isfinite(v)]
-    if v.size == 0:
-        return math.nan, math.nan, math.nan, 0
-    k = int(round(v.sum()))
-    ci = binomtest(k, v.size).proportion_ci(confidence_level=0.95, method="wilson")
-    return k / v.size, float(ci.low), float(ci.high), int(v.size)
-
-
-def _percent(share: float) -> str:
-    """A share in percent with two significant digits, never in e-notation (100, not 1e+02)."""
-    return f"{share * 100:.2g}" if share * 100 < 99.5 else f"{share * 100:.0f}"
-
-
-RATES = ("failure_rate", "rollover_rate", "settled_rate")  # binomial outcomes: Wilson intervals
-
-COLUMNS = ["return", "failure_rate", "rollover_rate", "peak_roll_deg", "peak_yaw_deg", "peak_ltr", "settling_time_s",
-           "settled_rate", "mean_speed", "effort"]
-
-
-def write_table(rows: dict[str, dict[str, np.ndarray]], out: Path, title: str, effort_unit: str) -> str:
-    out.mkdir(parents=True, exist_ok=True)
-    def interval(c, values):  # (value, low, high, n)
-        if c in RATES:
-            return rate_ci(values)
-        m, h, n = mean_ci(values)
-        return m, m - h, m + h, n
-
-    stats_rows = {name: {c: interval(c, m[c]) for c in COLUMNS} for name, m in rows.items()}
-    with open(out / "results.csv", "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["controller"] + [x for c in COLUMNS for x in (c, f"{c}_ci95_low", f"{c}_ci95_high", f"{c}_n")])
-        for name, s in stats_rows.items():
-            w.writerow([name] + [x for c in COLUMNS for x in s[c]])
-    header = ["controller", "return", "failure %", "roll/tip-over %", "peak roll deg", "peak yaw deg", "peak LTR",
-              "settling s", "settled %", "mean speed m/s", f"effort {effort_unit}"]
-    pct = {"failure_rate", "rollover_rate", "settled_rate"}
-
-    def fmt(c, m, lo, hi, n):
-        if not math.isfinite(m):
-            return "n/a"
-        if c in pct:
-            return f"{m * 100:.3g} [{_percent(lo)}, {_percent(hi)}]"
-        h = hi - m
-        return f"{m:.3g} ± {h:.2g}" if math.isfinite(h) else f"{m:.3g}"
-
-    lines = [f"### {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    for name, s in stats_rows.items():
-        lines.append("| " + " | ".join([name] + [fmt(c, *s[c]) for c in COLUMNS]) + " |")
-    lines += ["", "mean ± 95 % confidence half-width (Student t over episodes); rates (%) with their 95 % Wilson "
-              "score interval [low, high] (binomial); settling time over the settled "
-              f"episodes only (|psi| < {SETTLE_DEG} deg for the rest of the episode)."]
-    text = "\n".join(lines) + "\n"
-    (out / "results.md").write_text(text)
-    return text
+    return Rollout(dt, returns, failed, causes, length, {k: np.array(v) for k, v in hist.items()}, damper), ctl
 
 
 # ---------------------------------------------------------------------------------------- plots
@@ -362,11 +234,6 @@ def map_grid(env_id: str, nv: int, nd: int) -> tuple[np.ndarray, np.ndarray]:
     return np.linspace(15.0, 27.0, nv), np.linspace(0.05, 0.25, nd)
 
 
-SNAKING_WINDOW_S, SNAKING_LIMIT_DEG = 5.0, 3.0
-SUCCESS_DEFINITION = (f"success: no failure (roll-over, jack-knife, ...) and no sustained snaking "
-                      f"(|psi| < {SNAKING_LIMIT_DEG:g} deg over the last {SNAKING_WINDOW_S:g} s)")
-
-
 def cell_extent(x: np.ndarray, y: np.ndarray) -> list[float]:
     """imshow extent that centres each cell on its grid value (half a spacing beyond the end points)."""
     def edges(g):
@@ -394,8 +261,9 @@ def success_maps(env_id: str, specs: list[str], controllers: dict, out: Path, nv
     fig, axes = plt.subplots(1, len(specs), figsize=(3.4 * len(specs), 3.2), squeeze=False, layout="constrained")
     for ax, spec in zip(axes[0], specs):
         ctl = controllers[spec]
-        ro, _ = rollout(env_id, spec, seeds, options, env_kwargs, controller=_rebind(ctl, spec, env_id, len(seeds),
-                                                                                    env_kwargs))
+        # a baseline is bound to its task: rollout builds a fresh one on its own env
+        bound = ctl if isinstance(ctl, ModelController) else None
+        ro, _ = rollout(env_id, spec, seeds, options, env_kwargs, controller=bound)
         ok = (~ro.failed & ~still_snaking(ro)).reshape(len(cells), reps).mean(axis=1).reshape(nv, nd)
         im = ax.imshow(ok.T, origin="lower", aspect="auto", vmin=0, vmax=1, cmap="RdYlGn",
                        extent=cell_extent(v_grid, d_grid * 100))
@@ -411,21 +279,6 @@ def success_maps(env_id: str, specs: list[str], controllers: dict, out: Path, nv
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
-
-
-def still_snaking(ro: Rollout, window_s: float = SNAKING_WINDOW_S, limit_deg: float = SNAKING_LIMIT_DEG) -> np.ndarray:
-    """|psi| above ``limit_deg`` in the last ``window_s`` of an episode (bench/benchmark_difficulty.py)."""
-    w = int(round(window_s / ro.dt))
-    out = np.zeros(len(ro.failed), bool)
-    for i, L in enumerate(ro.length):
-        seg = ro.hist["psi"][max(0, L - w):L, i]
-        out[i] = seg.size > 0 and np.degrees(np.abs(seg)).max() > limit_deg
-    return out
-
-
-def _rebind(ctl, spec, env_id, n, env_kwargs):
-    """Baselines are bound to a task: return None so that rollout builds one on its own env."""
-    return ctl if isinstance(ctl, ModelController) else None
 
 
 def record_videos(env_id: str, controllers: dict, out: Path, seed: int, env_kwargs: dict | None = None) -> None:
@@ -449,11 +302,10 @@ def record_videos(env_id: str, controllers: dict, out: Path, seed: int, env_kwar
 
 
 # ---------------------------------------------------------------------------------------- main
-def evaluate(env_id: str, specs: list[str], episodes: int = 32, seed: int = EVAL_SEED, out: str | Path | None = None,
+def evaluate(env_id: str, specs: list[str], episodes: int = 32, seed: int = TEST_SEED, out: str | Path | None = None,
              env_kwargs: dict | None = None, plots: bool = True, success_map: bool = True, map_shape=(5, 4),
              map_reps: int = 2, video: bool = False, quiet: bool = False, unnormalized: bool = False) -> str:
     """``unnormalized``: the models were trained without VecNormalize (else their statistics must exist)."""
-    from trailer_gym.rl.training import canonical_id
 
     env_id = canonical_id(env_id)
     specs = list(specs) or DEFAULT_BASELINES[env_id]
@@ -485,8 +337,6 @@ def evaluate(env_id: str, specs: list[str], episodes: int = 32, seed: int = EVAL
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from trailer_gym.rl.training import DefaultsHelpFormatter, non_negative_int, positive_int
-
     p = argparse.ArgumentParser(description="Evaluate models and baselines on the same held-out episodes.",
                                 formatter_class=DefaultsHelpFormatter)
     p.add_argument("--env", default="trailer_gym/TrailerSpeed-v0", help="env id (namespace optional)")
@@ -494,7 +344,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run folders, model .zip files or baseline names; baselines: " + baseline_help().replace("%", "%%")
                    + "; none given: the env's defaults")
     p.add_argument("--episodes", type=positive_int, default=32, help="held-out episodes per controller (>= 1)")
-    p.add_argument("--seed", type=non_negative_int, default=EVAL_SEED, help="first episode seed (>= 0)")
+    p.add_argument("--seed", type=non_negative_int, default=TEST_SEED, help="first episode seed (>= 0)")
     p.add_argument("--out", default=None, help="output folder; default runs/eval/<env>")
     p.add_argument("--env-kwargs", default=None, help="YAML dict of env arguments, e.g. '{obs_mode: sensors}'")
     p.add_argument("--no-plots", action="store_true", help="table only")
@@ -508,8 +358,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> str:
-    from trailer_gym.rl.training import RunError
-
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

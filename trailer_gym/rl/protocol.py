@@ -9,16 +9,17 @@ training        0 .. 9999             training runs (``train.py --seed s`` seeds
                                       ``TUNING_SEEDS`` 0-31 inside this block (best_constant, the LQR
                                       force weight, the skyhook gain, the sway thresholds)
 validation      10000 .. 10099        choosing the committed agent (the EvalCallback's fixed episodes
-                                      start here, ``trailer_gym.rl.training.EVAL_SEED``)
+                                      start at ``VALIDATION_SEED``)
 test            20000 .. 20099        the held-out episodes every controller is reported on, once
-                                      (``trailer_gym.rl.evaluation.EVAL_SEED``); never used to tune or select
+                                      (evaluate.py's default ``--seed`` is ``TEST_SEED``); never used to
+                                      tune or select
 ==============  ====================  =====================================================================
 
 Why: a controller tuned or selected on the episodes it is scored on reports an optimistic number;
 fixing the blocks in one place makes every row meet the same 100 test episodes, and 100 episodes
 bound a 0-failure rate by a 95 % Wilson interval of [0, 3.7] % (32 episodes: [0, 10.7] %).
 Failure rates get the Wilson score interval (scipy's ``binomtest(...).proportion_ci``, through
-``trailer_gym.rl.evaluation.rate_ci`` for outcome arrays, ``wilson`` here for counts); returns get rliable's IQM with stratified bootstrap intervals
+``trailer_gym.rl.metrics.rate_ci`` for outcome arrays, ``wilson`` here for counts); returns get rliable's IQM with stratified bootstrap intervals
 (``trailer_gym.rl.report``).
 """
 
@@ -29,6 +30,8 @@ RUN_SEEDS = range(0, 10)  # training seeds of the multi-seed runs (one run folde
 TUNING_SEEDS = range(0, 32)  # baseline tuning episodes (reset seeds), inside TRAIN_SEEDS
 VALIDATION_SEEDS = range(10_000, 10_100)
 TEST_SEEDS = range(20_000, 20_100)
+VALIDATION_SEED = VALIDATION_SEEDS.start  # the first episode seed of each block
+TEST_SEED = TEST_SEEDS.start
 TEST_EPISODES = len(TEST_SEEDS)
 CONFIDENCE = 0.95
 

@@ -2,7 +2,7 @@
 
 Summaries (agents/results/README.md): ``<results>/<env>/<controller>/<run seed>.csv``, one row per
 held-out test episode (``protocol.TEST_SEEDS``) with ``seed, return, failed, cause`` and the
-metrics of ``trailer_gym.rl.evaluation.episode_metrics``, beside ``<run seed>.config.yml`` (env id, env
+metrics of ``trailer_gym.rl.metrics.episode_metrics``, beside ``<run seed>.config.yml`` (env id, env
 kwargs, controller spec, kind, what it knows, the episode seeds). ``--collect`` writes them:
 
     python -m trailer_gym.rl.report --collect --env TrailerSpeed-v0 --model none brake sway_control
@@ -75,8 +75,9 @@ def collect(env_id: str, spec: str, results: str | Path = "agents/results", run_
             env_kwargs: dict | None = None) -> Path:
     """Evaluate one controller (baseline name or ``LABEL=run folder``) on the test block, write its summary."""
     from trailer_gym.rl.baselines import KNOWS, ORACLES, is_baseline
-    from trailer_gym.rl.evaluation import episode_metrics, rollout
-    from trailer_gym.rl.training import canonical_id
+    from trailer_gym.rl.config import canonical_id
+    from trailer_gym.rl.evaluation import rollout
+    from trailer_gym.rl.metrics import episode_metrics
 
     env_id = canonical_id(env_id)
     seeds = list(protocol.TEST_SEEDS if seeds is None else seeds)
