@@ -130,7 +130,7 @@ def test_derivation_without_sympy_names_the_extra(tmp_path):
 
 # ---------------------------------------------------------------------------------------- agents
 sb3 = pytest.importorskip("stable_baselines3")
-from trailer_gym.rl import evaluation, training  # noqa: E402
+from trailer_gym.rl import evaluation, metrics, runs, training  # noqa: E402
 
 TRAINED = ROOT / "agents" / "trained"
 
@@ -171,6 +171,22 @@ def test_help_shows_defaults_and_baselines(parser):
         assert "(default: 1)" in text and "ppo" in text and "--fresh-replay-buffer" in text
 
 
+def test_console_scripts_name_callables_returning_an_exit_status(capsys):
+    import importlib
+    import tomllib
+
+    scripts = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
+    assert {"trailer-gym-train", "trailer-gym-evaluate", "trailer-gym-report"} <= set(scripts)
+    for target in scripts.values():
+        module, _, name = target.partition(":")
+        assert callable(getattr(importlib.import_module(module), name)), target
+    from trailer_gym.rl import cli
+
+    with pytest.raises(SystemExit) as exc:  # --demo goes to the demo's own parser, not training's
+        cli.train(["--demo", "--help"])
+    assert exc.value.code == 0 and "train.py --demo" in capsys.readouterr().out
+
+
 def test_a_committed_agent_loads_with_plain_sb3():
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
@@ -195,12 +211,12 @@ def test_a_committed_agent_loads_with_plain_sb3():
 
 
 def test_rates_get_wilson_intervals_and_the_table_shows_them(tmp_path):
-    lo_hi = evaluation.rate_ci(np.zeros(32))
+    lo_hi = metrics.rate_ci(np.zeros(32))
     assert lo_hi[:2] == (0.0, 0.0) and 0.10 < lo_hi[2] < 0.11 and lo_hi[3] == 32  # t would give 0 +- 0
-    m, lo, hi, n = evaluation.rate_ci(np.r_[np.ones(5), np.zeros(27)])
+    m, lo, hi, n = metrics.rate_ci(np.r_[np.ones(5), np.zeros(27)])
     assert m == pytest.approx(5 / 32) and lo == pytest.approx(0.0686, abs=1e-4) and hi == pytest.approx(0.3175, abs=1e-4)
-    metrics = {c: np.r_[np.ones(5), np.zeros(27)] for c in evaluation.COLUMNS}
-    text = evaluation.write_table({"x": metrics}, tmp_path, "t", "|a|")
+    outcomes = {c: np.r_[np.ones(5), np.zeros(27)] for c in metrics.COLUMNS}
+    text = metrics.write_table({"x": outcomes}, tmp_path, "t", "|a|")
     assert "15.6 [6.9, 32]" in text and "Wilson" in text
     csv_text = (tmp_path / "results.csv").read_text()
     assert "failure_rate_ci95_low,failure_rate_ci95_high" in csv_text and ",0.15625,0.0686442" in csv_text
@@ -208,14 +224,14 @@ def test_rates_get_wilson_intervals_and_the_table_shows_them(tmp_path):
 
 def test_success_map_cells_are_centred_on_the_grid():
     assert evaluation.cell_extent(np.array([15.0, 18.0, 21.0]), np.array([5.0, 10.0])) == [13.5, 22.5, 2.5, 12.5]
-    assert "success:" in evaluation.SUCCESS_DEFINITION and "3 deg" in evaluation.SUCCESS_DEFINITION
+    assert "success:" in metrics.SUCCESS_DEFINITION and "3 deg" in metrics.SUCCESS_DEFINITION
 
 
 def test_training_summary_reads_the_evaluations(tmp_path):
-    assert "none ran" in training.evaluation_summary(tmp_path, "trailer_gym/TrailerSpeed-v0")
+    assert "none ran" in runs.evaluation_summary(tmp_path, "trailer_gym/TrailerSpeed-v0")
     np.savez(tmp_path / "evaluations.npz", timesteps=np.array([100, 200]), results=np.array([[1.0, 3.0], [5.0, 5.0]]),
              ep_lengths=np.array([[10, 10], [20, 20]]))
-    text = training.evaluation_summary(tmp_path, "trailer_gym/TrailerSpeed-v0")
+    text = runs.evaluation_summary(tmp_path, "trailer_gym/TrailerSpeed-v0")
     assert "last at step 200: return 5 +- 0" in text and "best at step 200" in text and "evaluate.py" in text
 
 
@@ -245,17 +261,17 @@ def test_resume_without_env_or_algo_continues_the_same_run(tmp_path, monkeypatch
     k = before.replay_buffer.pos
     assert after.num_timesteps == 128 and after.replay_buffer.pos == k + 32
     np.testing.assert_array_equal(after.replay_buffer.observations[:k], before.replay_buffer.observations[:k])
-    with pytest.raises(training.RunError, match="trained on --env trailer_gym/SuitcaseSpeed-v0"):
+    with pytest.raises(runs.RunError, match="trained on --env trailer_gym/SuitcaseSpeed-v0"):
         training.train("TrailerSpeed-v0", resume=run, timesteps=256, progress_bar=False)
-    with pytest.raises(training.RunError, match="--algo sac, not ppo"):
+    with pytest.raises(runs.RunError, match="--algo sac, not ppo"):
         training.train(algo="ppo", resume=run, timesteps=256, progress_bar=False)
 
 
 def test_the_committed_sac_agent_needs_a_new_folder_and_a_fresh_buffer(tmp_path):
     damper = TRAINED / "TrailerHitchDamper-v0"
-    with pytest.raises(training.RunError, match="best_model.zip: pass that file"):
+    with pytest.raises(runs.RunError, match="best_model.zip: pass that file"):
         training.train(resume=damper, progress_bar=False)
-    with pytest.raises(training.RunError, match="--fresh-replay-buffer"):
+    with pytest.raises(runs.RunError, match="--fresh-replay-buffer"):
         training.train(resume=damper / "best_model.zip", run_dir=tmp_path / "r", progress_bar=False)
     assert not (tmp_path / "r").exists()  # refused before a folder was made
 
