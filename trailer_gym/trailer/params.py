@@ -22,6 +22,10 @@ _UPPER = {"l": 100.0, "b": 100.0, "h": 100.0, "m": 1e6, "k": 1e9, "c": 1e9, "c1"
           "D": 100.0, "theta_x": 1e9, "theta_y": 1e9, "theta_z": 1e9, "g": 100.0, "eps": 1.0}
 
 
+def static_free_length(l, e, h, m, k, g):
+    """Spring free length L0 = h + m g (l - e) / (2 k l) of eq. (9) that puts the strut at d = h under
+    the static wheel load (paper §3) [m]. Plain arithmetic: the kernel compiles this same function."""
+    return h + m * g * (l - e) / (2.0 * k * l)
 
 
 @dataclass(frozen=True)
@@ -118,8 +122,8 @@ class TrailerParams:
 
     @property
     def free_length(self) -> float:
-        """Static spring free length L0 = h + m g (l - e) / (2 k l) (paper §3) [m]."""
-        return self.h + self.m * self.g * (self.l - self.e) / (2 * self.k * self.l)
+        """Static spring free length L0 (``static_free_length``) [m]."""
+        return static_free_length(self.l, self.e, self.h, self.m, self.k, self.g)
 
     @property
     def static_wheel_load(self) -> float:
