@@ -37,6 +37,8 @@ import math
 import numba
 import numpy as np
 
+from trailer_gym.common.contour import contour, contour_half_width
+
 # parameter indices (SUITCASE_PARAM_NAMES order)
 _M, _L, _B, _E, _F, _H, _TX, _TY, _TZ, _RW, _G, _EN, _VS, _KP, _KD = range(15)
 N_STATE = 11  # quaternion (4), omega (3, ground frame), X_A, v, u_A, u_A_d
@@ -136,12 +138,9 @@ def profile(x, wheel, obstacle):
         return 0.0, 0.0, 0.0
     r0, rw = obstacle[2], obstacle[3]
     s = x - obstacle[1]
-    s_c = 2.0 * math.sqrt(rw * r0)
-    if abs(s) >= s_c:
+    if abs(s) >= contour_half_width(r0, rw):
         return 0.0, 0.0, 0.0
-    rho2 = (rw + r0) ** 2
-    root = math.sqrt(rho2 - s * s)
-    return root + r0 - rw, -s / root, -rho2 / (root * root * root)
+    return contour(s, r0, rw)
 
 
 # ---------------------------------------------------------------- geometry of a state

@@ -22,6 +22,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from trailer_gym.common.contour import contour, contour_half_width
+
 NO_OBSTACLE = np.array([-1.0, 0.0, 0.0, 1.0])
 SIDES = {"right": 0, "left": 1}
 
@@ -76,22 +78,22 @@ def road_height(x, obstacle, wheel, segment=BY_POSITION):
     """(height, d height / dx) of the road under ``wheel`` (0 right, 1 left) at ground-X ``x``.
 
     ``segment`` BY_POSITION: the profile at x; BEFORE or PAST: the flat road; ON_OBSTACLE: the
-    contour, continued smoothly a little past its ends (the square root stays >= r_w - r0 there).
+    contour, continued past its ends (``contour``).
     """
     if obstacle[0] != wheel or segment == BEFORE or segment == PAST:
         return 0.0, 0.0
     r0, rw = obstacle[2], obstacle[3]
     s = x - obstacle[1]
-    if segment == BY_POSITION and abs(s) >= 2.0 * math.sqrt(rw * r0):
+    if segment == BY_POSITION and abs(s) >= contour_half_width(r0, rw):
         return 0.0, 0.0
-    root = math.sqrt(max((rw + r0) ** 2 - s * s, 0.25 * (rw - r0) ** 2))
-    return root + r0 - rw, -s / root
+    height, slope, _ = contour(s, r0, rw)
+    return height, slope
 
 
 @numba.njit(cache=True)
 def road_kinks(obstacle):
     """Ground-X of the entry and exit kinks of the contour (axis -+ 2 sqrt(r_w r0))."""
-    half = 2.0 * math.sqrt(obstacle[3] * obstacle[2])
+    half = contour_half_width(obstacle[2], obstacle[3])
     return obstacle[1] - half, obstacle[1] + half
 
 
