@@ -251,15 +251,11 @@ class HopfCriticality:
         return 2.0 * np.abs(self.q) * math.sqrt(rho2) if rho2 >= 0 else np.full(self.q.shape, math.nan)
 
 
-def _state_matrix(params: TrailerParams, v: float) -> np.ndarray:
-    return state_matrix(*linearize(params, v))
-
-
 def _dre_dv(params: TrailerParams, v: float, lam: complex, q: np.ndarray) -> float:
     """d Re(lambda)/dv = Re(<p, A'(v) q> / <p, q>) with the left eigenvector p (A'(v) by central differences)."""
-    A = _state_matrix(params, v)
+    A = state_matrix(*linearize(params, v))
     dv = 1e-4 * v
-    dA = (_state_matrix(params, v + dv) - _state_matrix(params, v - dv)) / (2 * dv)
+    dA = (state_matrix(*linearize(params, v + dv)) - state_matrix(*linearize(params, v - dv))) / (2 * dv)
     lamT, vecsT = np.linalg.eig(A.T)
     p = vecsT[:, int(np.argmin(np.abs(lamT - np.conj(lam))))]  # A^T p = conj(lam) p, i.e. p^H A = lam p^H
     return float((np.vdot(p, dA @ q) / np.vdot(p, q)).real)
@@ -285,7 +281,7 @@ def hopf_points(params: TrailerParams, v_min: float, v_max: float, resolution: f
         raise ValueError(f"max_iter must be an integer >= 1, got {max_iter!r}")
 
     def count(v: float) -> int:
-        lam = np.linalg.eigvals(_state_matrix(params, v))
+        lam = np.linalg.eigvals(state_matrix(*linearize(params, v)))
         scale = 1e-9 * max(1.0, float(np.abs(lam).max()))
         return int(np.sum((lam.real > 0) & (lam.imag > scale)))
 
@@ -302,7 +298,7 @@ def hopf_points(params: TrailerParams, v_min: float, v_max: float, resolution: f
             lo, hi = (mid, hi) if count(mid) == c_lo else (lo, mid)
             iterations += 1
         v_h = 0.5 * (lo + hi)
-        lam, q = _critical_pair(_state_matrix(params, v_h))
+        lam, q = _critical_pair(state_matrix(*linearize(params, v_h)))
         if abs(lam.real) > 1e-6 * abs(lam) + 1e-6:
             continue  # the count changed through a real pair, not across the imaginary axis
         points.append(HopfPoint(v=float(v_h), omega=float(lam.imag), dre_dv=_dre_dv(params, v_h, lam, q),
@@ -316,7 +312,7 @@ def criticality(params: TrailerParams, v: float, h: float = 4e-3) -> HopfCritica
     The equilibrium is the rectilinear motion x = 0 with the static free length of paper §3.
     """
     field = smooth_vector_field(params, v)
-    A = _state_matrix(params, v)
+    A = state_matrix(*linearize(params, v))
     lam, q_raw = _critical_pair(A)
     if abs(lam.real) > 1e-6 * abs(lam):
         raise ValueError(f"v = {v} m/s is not a Hopf point: the critical pair has Re = {lam.real:.3e} 1/s; "
