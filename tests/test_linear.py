@@ -94,12 +94,20 @@ def test_critical_stiffness_reference_values(params):
     assert k2_ref == pytest.approx(114746, abs=5)  # docs/model.md#reference-values
 
 
-@pytest.mark.parametrize("seed,v", [(0, 7.0), (1, 20.0), (2, 35.0)])
+@pytest.mark.parametrize("seed,v", [(0, 7.0), (1, 20.0), (3, 35.0)])
 def test_critical_stiffnesses_from_roots_match_closed_forms(seed, v):
     p = TrailerParams() if seed == 0 else random_params(np.random.default_rng(seed))
     closed = analysis.critical_stiffnesses(p)
+    assert closed[2] > closed[1]  # root counting finds k_cr2 only above k_cr1 (about 4 in 5 random trailers)
     numeric = analysis.critical_stiffnesses_numeric(p, v)
     np.testing.assert_allclose(numeric, closed, rtol=1e-6)
+
+
+def test_a_dynamic_loss_below_the_static_one_is_named():
+    p = random_params(np.random.default_rng(2))  # k_cr2 < k_cr1
+    assert analysis.critical_stiffnesses(p)[2] < analysis.critical_stiffnesses(p)[1]
+    with pytest.raises(ValueError, match="below the static one"):
+        analysis.critical_stiffnesses_numeric(p, 20.0)
 
 
 def test_unstable_speed_window_of_fig5b(params):

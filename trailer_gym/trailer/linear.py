@@ -176,7 +176,7 @@ def critical_stiffnesses_numeric(params: TrailerParams, v: float = 20.0, k_max: 
     k_cr: the pitch root leaves the right half-plane. k_cr1: the count of real unstable roots of
     the undamped (c = 0) rigid-hitch yaw-roll subsystem drops (root counting: a complex pair is
     already unstable there, so max Re does not change sign). k_cr2: the last k where that subsystem
-    has any unstable root.
+    has any unstable root; found only where it lies above k_cr1 (else ValueError).
     """
     v = real("v", v, 0.0, low_open=True, unit="m/s")
     k_max = real("k_max", k_max, 0.0, low_open=True, unit="N/m")
@@ -187,5 +187,8 @@ def critical_stiffnesses_numeric(params: TrailerParams, v: float = 20.0, k_max: 
     k_lo = 1e-6 * k_max
     k_cr = _bisect_count(pitch, k_lo, k_max)
     k_cr1 = _bisect_count(real_unstable, k_lo, k_max)
+    if not any_unstable(k_cr1 * (1 + 1e-6)):
+        raise ValueError(f"the yaw-roll subsystem is stable just above k_cr1 = {k_cr1:.6g} N/m: its dynamic loss of "
+                         "stability (k_cr2) lies below the static one, where root counting cannot find it")
     k_cr2 = _bisect_count(any_unstable, k_cr1 * (1 + 1e-6), k_max)
     return k_cr, k_cr1, k_cr2
