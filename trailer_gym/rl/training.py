@@ -110,7 +110,7 @@ def train(env_id: str | None = None, algo: str | None = None, timesteps: int | N
     """Train one agent; returns the run folder (see the module docstring for its content).
 
     A new run: ``env_id`` (default TrailerSpeed-v0), ``algo`` (default ppo) and the settings left
-    None take the defaults of ``RUN_DEFAULTS``. ``resume``: the run's own env, algorithm,
+    None take the defaults of ``config.RUN_DEFAULTS``. ``resume``: the run's own env, algorithm,
     hyperparameters and settings are taken over (a different ``env_id`` or ``algo`` is an error);
     from RUN/model.zip or a checkpoint of RUN the training continues in RUN itself (config.yml
     updated, command.txt appended, tensorboard continued in RUN/tb), unless ``run_dir`` names a new
