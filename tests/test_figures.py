@@ -1,13 +1,15 @@
-"""The figure CLI (python -m trailer_gym.figures) draws nine valid PNGs; --quick keeps it fast."""
+"""The figure CLI (python -m trailer_gym.figures) draws nine valid PNGs; --quick keeps it fast; the scenarios are what
+the figures claim."""
 
 import math
 
-import numpy as np
 import pytest
 
 pytest.importorskip("matplotlib")
 
-from trailer_gym import figures  # noqa: E402
+from trailer_gym.figures.__main__ import main  # noqa: E402
+from trailer_gym.suitcase import basin  # noqa: E402
+from trailer_gym.trailer import sweeps  # noqa: E402
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 NAMES = ("fig2a_suitcase_rocking.png", "fig2b_suitcase_basin.png", "fig5a_stiffness.png", "fig5b_speed.png",
@@ -16,7 +18,7 @@ NAMES = ("fig2a_suitcase_rocking.png", "fig2b_suitcase_basin.png", "fig5a_stiffn
 
 
 def test_quick_cli_writes_all_valid_pngs(tmp_path):
-    paths = figures.main(["--out", str(tmp_path), "--quick"])
+    paths = main(["--out", str(tmp_path), "--quick"])
     assert sorted(p.name for p in paths) == sorted(NAMES)
     for name in NAMES:
         path = tmp_path / name
@@ -31,7 +33,7 @@ def test_quick_cli_writes_all_valid_pngs(tmp_path):
 
 
 def test_only_option_and_return_value(tmp_path):
-    paths = figures.main(["--out", str(tmp_path / "sub"), "--quick", "--only", "fig5b"])
+    paths = main(["--out", str(tmp_path / "sub"), "--quick", "--only", "fig5b"])
     assert [p.name for p in paths] == ["fig5b_speed.png"]
     assert paths[0].read_bytes()[:8] == PNG_SIGNATURE
 
@@ -40,30 +42,31 @@ def test_scenarios_are_what_the_figures_claim():
     """Fig. 6 is linearly unstable (growing rocking); Fig. 7a's k has a linear instability window."""
     from trailer_gym.trailer import analysis
 
-    p6 = figures.fig6_params()
+    p6 = sweeps.fig6_params()
     assert math.isinf(p6.k1) and p6.k == 75000.0
-    assert analysis.rightmost_root(p6, figures.FIG6["speed"]).real > 0
-    assert analysis.rightmost_root(p6.replace(c=6000.0), figures.FIG6["speed"]).real < 0
-    windows = analysis.unstable_speed_range(figures.fig7a_params(), figures.FIG7A["v_min"], figures.FIG7A["v_max"])
+    assert analysis.rightmost_root(p6, sweeps.FIG6["speed"]).real > 0
+    assert analysis.rightmost_root(p6.replace(c=6000.0), sweeps.FIG6["speed"]).real < 0
+    windows = analysis.unstable_speed_range(sweeps.fig7a_params(), sweeps.FIG7A["v_min"], sweeps.FIG7A["v_max"])
     assert len(windows) == 1
     lo, hi = windows[0]
-    assert figures.FIG7A["v_min"] < lo < hi < figures.FIG7A["v_max"]
+    assert sweeps.FIG7A["v_min"] < lo < hi < sweeps.FIG7A["v_max"]
 
 
 def test_suitcase_scenarios_are_what_the_figures_claim():
     """Fig. 2a: the default suitcase rocks over the 45 mm cylinder and settles at the survive speed, overturns at the
     overturn speed; the plotted road under the left wheel peaks at d0 (and stays flat under the right one)."""
-    p = figures.fig2_params()
-    assert figures.FIG2A["d0"] <= 1.5 * p.wheel_radius  # inside the range that suitcase.basin searches
-    ok = figures.fig2a_run(figures.FIG2A["survive_speed"])
+    p = basin.fig2_params()
+    assert basin.FIG2A["d0"] <= basin.largest_obstacle(p)  # inside the range that suitcase.basin searches
+    ok = basin.fig2a_run(basin.FIG2A["survive_speed"])
     assert ok.status == "ok" and ok.mode[-1] == 3  # both wheels down again
     kinds = [e.kind for e in ok.events]
     assert kinds.count("impact") >= 4 and {e.wheel for e in ok.events if e.kind == "impact"} == {"left", "right"}
-    road = figures._road_under_wheels(ok, p, figures.fig2a_obstacle())
+    assert 0.5 < basin.settle_time(ok) < basin.FIG2A["t_end"]
+    road = basin.road_under_wheels(ok, p, basin.fig2a_obstacle())
     assert road[:, 0].max() == 0.0
-    assert road[:, 1].max() == pytest.approx(figures.FIG2A["d0"], abs=1e-4)
-    bad = figures.fig2a_run(figures.FIG2A["overturn_speed"])
-    assert bad.status == "overturned" and bad.status_time < figures.FIG2A["t_end"]
+    assert road[:, 1].max() == pytest.approx(basin.FIG2A["d0"], abs=1e-4)
+    bad = basin.fig2a_run(basin.FIG2A["overturn_speed"])
+    assert bad.status == "overturned" and bad.status_time < basin.FIG2A["t_end"] and basin.settle_time(bad) is None
 
 
 def test_missing_matplotlib_names_the_extra(tmp_path, monkeypatch):
@@ -71,16 +74,6 @@ def test_missing_matplotlib_names_the_extra(tmp_path, monkeypatch):
 
     monkeypatch.setitem(sys.modules, "matplotlib.figure", None)  # makes the lazy import fail
     with pytest.raises(ImportError, match=r"pip install trailer_gym\[plots\]"):
-        figures.main(["--out", str(tmp_path), "--quick", "--only", "fig5b"])
+        main(["--out", str(tmp_path), "--quick", "--only", "fig5b"])
     assert not (tmp_path / "fig5b_speed.png").exists()
 
-
-def test_criticality_chart_marks_the_subcritical_corner():
-    """Two cells checked by hand elsewhere (tests/test_hopf.py): (e, f) = (-0.5, 0.25) m is subcritical, the
-    default (1, 1) m supercritical; far forward (e = 2.5 m) there is no Hopf point."""
-    from trailer_gym import TrailerParams
-
-    chart = figures.criticality_chart(TrailerParams(), np.array([-0.5, 1.0, 2.5]), np.array([0.25, 1.0]), 1.0, 60.0, 1.0)
-    assert chart["kind"].tolist() == [[2, 0, 0], [1, 1, 0]]
-    assert chart["l1_low"][0, 0] > 0 > chart["l1_low"][1, 1]
-    assert 4.0 < chart["v_low"][0, 0] < 5.0 and chart["v_low"][1, 1] == pytest.approx(10.0, abs=0.01)

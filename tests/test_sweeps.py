@@ -11,6 +11,7 @@ import pytest
 from trailer_gym import TrailerParams, initial_state, simulate
 from trailer_gym.trailer import sweeps
 from trailer_gym.suitcase import SuitcaseParams
+from trailer_gym.suitcase import basin
 from trailer_gym.suitcase.basin import critical_obstacle, survives
 
 
@@ -85,17 +86,27 @@ def test_linear_charts_invariant():
                                             executor=reversed_executor))
     assert chart[1, 1] > 0  # the default (1, 1) is unstable for some speed (Fig. 5b)
     crit = sweeps.criticality_chart(p, es, fs, 1.0, 60.0, 1.0, chunk_size=2, executor=reversed_executor)
-    assert crit["kind"].tolist() == [[2, 0, 0], [1, 1, 0]]  # as tests/test_figures.py (unchunked there)
+    assert crit["kind"].tolist() == [[2, 0, 0], [1, 1, 0]]  # as unchunked below
 
 
 def test_suitcase_basin_matches_the_suitcase_module():
     p = SuitcaseParams()
     speeds = [1.5, 2.5]
-    out = sweeps.suitcase_basin(p, speeds, chunk_size=1, executor=reversed_executor, tol=2e-3, t_end=2.0)
+    out = basin.chunked_basin_boundary(p, speeds, chunk_size=1, executor=reversed_executor, tol=2e-3, t_end=2.0)
     assert out.tolist() == [critical_obstacle(p, v, tol=2e-3, t_end=2.0) for v in speeds]
-    grid = sweeps.suitcase_survival_grid(p, speeds, [0.002, 0.04], chunk_size=3, t_end=2.0)
+    same_bits(out, basin.basin_boundary(p, speeds, tol=2e-3, t_end=2.0))
+    grid = basin.survival_grid(p, speeds, [0.002, 0.04], chunk_size=3, t_end=2.0)
     assert grid.tolist() == [[survives(p, v, d, t_end=2.0) for d in (0.002, 0.04)] for v in speeds]
     assert grid[:, 0].all() and not grid[:, 1].any()
+
+
+def test_criticality_chart_marks_the_subcritical_corner():
+    """Two cells checked by hand elsewhere (tests/test_hopf.py): (e, f) = (-0.5, 0.25) m is subcritical, the
+    default (1, 1) m supercritical; far forward (e = 2.5 m) there is no Hopf point."""
+    chart = sweeps.criticality_chart(TrailerParams(), np.array([-0.5, 1.0, 2.5]), np.array([0.25, 1.0]), 1.0, 60.0, 1.0)
+    assert chart["kind"].tolist() == [[2, 0, 0], [1, 1, 0]]
+    assert chart["l1_low"][0, 0] > 0 > chart["l1_low"][1, 1]
+    assert 4.0 < chart["v_low"][0, 0] < 5.0 and chart["v_low"][1, 1] == pytest.approx(10.0, abs=0.01)
 
 
 def _boom(items, fail_at):

@@ -25,22 +25,25 @@ Sweeps:
 - ``criticality_chart``: the sense of the Hopf points over (e, f) (first Lyapunov coefficient), Fig. 7c.
 - ``fresh_starts`` and ``bifurcation_sweeps``: the brute-force bifurcation diagram of Fig. 7a
   (independent starts; up and down continuation sweeps, one task per direction).
-- ``suitcase_basin`` and ``suitcase_survival_grid``: the suitcase's basin boundary (bisection per
-  speed) and a brute-force (v, d0) survival grid, Fig. 2b.
+
+``trailer_gym.suitcase.basin`` cuts the suitcase's basin (Fig. 2b) with ``run_chunked`` too.
+The second half of this module gives the numbers behind the trailer figures (``trailer_gym.figures``
+draws them): their scenarios (``FIG6``, ``FIG7A``, ``FIG7B``, ``FIG7C``) and one function or result
+class per figure, without matplotlib.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 
 from trailer_gym.trailer import analysis
 from trailer_gym.common.executors import Executor, SweepError, serial  # noqa: F401 (SweepError: part of this API)
 from trailer_gym.trailer.params import TrailerParams
-from trailer_gym.trailer.simulation import initial_state, simulate_batch
+from trailer_gym.trailer.simulation import SimulationResult, initial_state, simulate, simulate_batch
 
 DEFAULT_CHUNK = 64  # trailer runs per kernel call / task (the kernel goes parallel from 32 members on)
 
@@ -80,11 +83,16 @@ def run_chunked(fn: Callable, items: Sequence, common: tuple = (), chunk_size: i
 # ---------------------------------------------------------------------------------------------
 # trailer: kicked rectilinear motion, steady amplitude
 
-def steady_amplitude(res, window: float, static_load: float) -> tuple[float, bool]:
+def wheel_lifted(res: SimulationResult, static_load: float) -> np.ndarray:
+    """Per record and wheel (right, left): the load is below 1 % of the static one, i.e. the wheel is off."""
+    return res.wheel_loads < 0.01 * static_load
+
+
+def steady_amplitude(res: SimulationResult, window: float, static_load: float) -> tuple[float, bool]:
     """(max |phi| [deg] over the last ``window`` seconds, whether a wheel lifted off in it)."""
     tail = res.t > res.t[-1] - window
     amp = float(np.degrees(np.abs(res.q[tail, 2]).max()))
-    lift = bool((res.wheel_loads[tail] < 0.01 * static_load).any())
+    lift = bool(wheel_lifted(res, static_load)[tail].any())
     return amp, lift
 
 
@@ -242,8 +250,7 @@ def _criticality_chunk(points: list[tuple[float, float]], p: TrailerParams, v_mi
             continue
         crits = [analysis.criticality(q, h.v) for h in hps]
         c = crits[0]
-        roll = (q.free_length - q.h) / q.b
-        rho = roll / (2 * abs(c.q[2]))
+        rho = static_liftoff_roll(q) / (2 * abs(c.q[2]))
         out.append((2 if any(x.subcritical for x in crits) else 1, c.v, c.omega * abs(c.l1) * rho**2 / abs(c.dre_dv),
                     c.l1))
     return out
@@ -269,34 +276,171 @@ def criticality_chart(p: TrailerParams, es: np.ndarray, fs: np.ndarray, v_min: f
 
 
 # ---------------------------------------------------------------------------------------------
-# Fig. 2b: the suitcase's basin of attraction
+# The numbers of the trailer figures (Horvath & Takacs 2020, Figs. 5-7; trailer_gym.figures draws them)
 
-def _basin_chunk(speeds: list[float], params, kwargs: dict[str, Any]) -> list[float]:
-    from trailer_gym.suitcase.basin import critical_obstacle
+# Fig. 6: rigid hitch (3 DoF), k = 75 kN/m as in the paper; small c (docs/model.md#reference-values: the dynamic
+# instability of eqs. 17-18 is gone for c > ~450 N s/m). c = 0 itself leaves the pitch mode
+# undamped: over minutes energy drains into pitch and the rocking dies, so a little damping is used.
+FIG6 = dict(k=75000.0, k1=math.inf, c=100.0, speed=15.0, phi0_deg=6.0, t_end=60.0, dt=1e-3)
 
-    return [critical_obstacle(params, v, **kwargs) for v in speeds]
+# Fig. 7a: 4 DoF with the paper's k = 75 kN/m, everything else the Fig. 5 defaults (c = 6000 N s/m).
+FIG7A = dict(k=75000.0, v_min=4.0, v_max=48.0, dv=0.5, t_settle=150.0, window=10.0, dt=2e-3,
+             seed_deg=0.5, down_start_deg=20.0, fresh_deg=(1.0, 12.0, 24.0, 26.0))
 
-
-def suitcase_basin(params, speeds: Sequence[float], chunk_size: int = 4, executor: str | Executor | None = None,
-                   **kwargs) -> np.ndarray:
-    """``suitcase.basin_boundary`` split by speed: the largest survived d0 [m] at each speed
-    (``kwargs``: tol, t_end, side, distance, max_iter of ``critical_obstacle``)."""
-    values = np.asarray(speeds)
-    if values.ndim != 1 or values.dtype.kind not in "fiu":
-        raise TypeError(f"speeds must be a 1-d sequence of real numbers, got {speeds!r}")
-    return np.array(run_chunked(_basin_chunk, [float(v) for v in values], (params, kwargs), chunk_size, executor))
-
-
-def _survival_chunk(points: list[tuple[float, float]], params, kwargs: dict[str, Any]) -> list[bool]:
-    from trailer_gym.suitcase.basin import survives
-
-    return [survives(params, v, d, **kwargs) for v, d in points]
+# Fig. 7b: the (e, f) plane at the Fig. 5 defaults, max Re over 1-40 m/s; Fig. 7c: the same plane, Hopf points
+# searched over 1-60 m/s, lift-off "near" the lowest Hopf point within liftoff_dv [m/s].
+FIG7B = dict(e_min=-0.5, e_max=2.5, f_min=-0.3, f_max=2.0, v_min=1.0, v_max=40.0)
+FIG7C = dict(FIG7B, v_max=60.0, liftoff_dv=1.0)
 
 
-def suitcase_survival_grid(params, speeds: Sequence[float], d0s: Sequence[float], chunk_size: int = 16,
-                           executor: str | Executor | None = None, **kwargs) -> np.ndarray:
-    """Brute force over (v, d0): True where the suitcase survives; shape (len(speeds), len(d0s))
-    (``kwargs``: t_end, side, distance of ``suitcase.basin.survives``)."""
-    points = [(float(v), float(d)) for v in speeds for d in d0s]
-    rows = run_chunked(_survival_chunk, points, (params, kwargs), chunk_size, executor)
-    return np.array(rows, bool).reshape(len(speeds), len(d0s))
+def static_liftoff_roll(p: TrailerParams) -> float:
+    """The roll angle [rad] at which a wheel unloads statically, (L0 - h) / b."""
+    return (p.free_length - p.h) / p.b
+
+
+def largest_real_root(p: TrailerParams, v: float, coords: Sequence[str] | None = None) -> float:
+    """Largest purely real characteristic root (the divergence root; -inf if there is none)."""
+    roots = analysis.characteristic_roots(p, v, coords)
+    scale = 1e-9 * max(1.0, float(np.abs(roots).max()))
+    real = roots.real[np.abs(roots.imag) <= scale]
+    return float(real.max()) if real.size else -math.inf
+
+
+@dataclass(frozen=True)
+class StiffnessScan:
+    """Fig. 5a: Re of the rightmost root over the suspension stiffness ``k`` [N/m], rigid hitch, speed ``v``.
+
+    ``undamped``: c = 0, yaw-roll subsystem (psi, phi) (the undamped pitch roots sit on Re = 0);
+    ``undamped_real``: its largest real (divergence) root, -inf where there is none; ``damped``:
+    c = 6000 N s/m, all of (psi, theta, phi). ``critical``: (k_cr, k_cr1, k_cr2) of eqs. (14), (17), (18).
+    """
+
+    params: TrailerParams
+    v: float
+    k: np.ndarray
+    critical: tuple[float, float, float]
+    undamped: np.ndarray
+    undamped_real: np.ndarray
+    damped: np.ndarray
+
+
+def stiffness_scan(n_k: int, v: float = 20.0) -> StiffnessScan:
+    """Fig. 5a on ``n_k`` log-spaced k in [1e3, 2e5] N/m plus points 0.1 % either side of k_cr1 and k_cr2."""
+    base = TrailerParams().replace(k1=math.inf)
+    k_cr, k_cr1, k_cr2 = analysis.critical_stiffnesses(base)
+    ks = np.geomspace(1e3, 2e5, n_k)
+    ks = np.unique(np.concatenate([ks, [k_cr1 * 0.999, k_cr1 * 1.001, k_cr2 * 0.999, k_cr2 * 1.001]]))
+    lateral = ("psi", "phi")
+    undamped = [base.replace(k=k, c=0.0) for k in ks]
+    return StiffnessScan(base, v, ks, (k_cr, k_cr1, k_cr2),
+                         np.array([analysis.rightmost_root(q, v, lateral).real for q in undamped]),
+                         np.array([largest_real_root(q, v, lateral) for q in undamped]),
+                         np.array([analysis.rightmost_root(base.replace(k=k, c=6000.0), v).real for k in ks]))
+
+
+@dataclass(frozen=True)
+class SpeedScan:
+    """Re of the rightmost root at the speeds ``v`` [m/s] and the linearly unstable windows (Figs. 5b, 7a)."""
+
+    v: np.ndarray
+    rightmost: np.ndarray
+    unstable: list[tuple[float, float]]
+
+
+def speed_scan(p: TrailerParams, v_min: float, v_max: float, n: int) -> SpeedScan:
+    """``n`` speeds in [v_min, v_max]; the windows from ``analysis.unstable_speed_range`` over the same range."""
+    vs = np.linspace(v_min, v_max, n)
+    return SpeedScan(vs, np.array([analysis.rightmost_root(p, v).real for v in vs]),
+                     analysis.unstable_speed_range(p, v_min, v_max))
+
+
+def fig6_params() -> TrailerParams:
+    return TrailerParams().replace(k=FIG6["k"], k1=FIG6["k1"], c=FIG6["c"])
+
+
+@dataclass(frozen=True)
+class RockingRun:
+    """Fig. 6: the run, the rightmost root at its speed, the first wheel lift-off [s] (None if none)
+    and max |phi| [deg] over the last 10 s."""
+
+    params: TrailerParams
+    result: SimulationResult
+    rightmost_root: complex
+    first_liftoff: float | None
+    final_amplitude_deg: float
+
+
+def fig6_rocking_run() -> RockingRun:
+    """The ``FIG6`` scenario: from rest with a roll of ``phi0_deg`` at constant speed."""
+    p, v = fig6_params(), FIG6["speed"]
+    res = simulate(p, FIG6["t_end"], dt=FIG6["dt"], x0=initial_state(v, phi=math.radians(FIG6["phi0_deg"])), speed=v)
+    lifted = wheel_lifted(res, p.static_wheel_load)
+    first = res.t[np.argmax(lifted.any(axis=1))] if lifted.any() else None
+    return RockingRun(p, res, analysis.rightmost_root(p, v), first, steady_amplitude(res, 10.0, p.static_wheel_load)[0])
+
+
+def fig7a_params() -> TrailerParams:
+    return TrailerParams().replace(k=FIG7A["k"])
+
+
+@dataclass(frozen=True)
+class BruteForceDiagram:
+    """Fig. 7a's brute force at ``speeds``: ``sweeps`` as ``bifurcation_sweeps`` returns them,
+    ``fresh`` the rows (v, phi0_deg, status, amp, lift) of ``fresh_starts``."""
+
+    params: TrailerParams
+    speeds: np.ndarray
+    sweeps: dict
+    fresh: list[tuple]
+
+
+def fig7a_brute_force(dv: float, t_settle: float, window: float, fresh_deg: Sequence[float],
+                      executor: str | Executor | None = None) -> BruteForceDiagram:
+    """Speeds ``FIG7A`` v_min..v_max in steps of ``dv``: the up/down sweeps and fresh starts from ``fresh_deg``."""
+    p = fig7a_params()
+    speeds = np.arange(FIG7A["v_min"], FIG7A["v_max"] + 1e-9, dv)
+    dt = FIG7A["dt"]
+    sweeps = bifurcation_sweeps(p, speeds, t_settle, window, dt, FIG7A["seed_deg"], FIG7A["down_start_deg"],
+                                executor=executor)
+    return BruteForceDiagram(p, speeds, sweeps, fresh_starts(p, speeds, fresh_deg, t_settle, window, dt,
+                                                             executor=executor))
+
+
+def continued_branches(p: TrailerParams, steps_per_period: int, ds_max: float) -> list[analysis.PeriodicBranch]:
+    """The limit-cycle branches of ``p`` from its Hopf points in Fig. 7a's speed range.
+
+    The branch from the lowest Hopf point is followed past wheel lift-off towards the highest one;
+    if it does not get there, the branch of the highest Hopf point is added (down to lift-off).
+    """
+    hps = analysis.hopf_points(p, FIG7A["v_min"], FIG7A["v_max"])
+    if not hps:
+        return []
+    lo, hi = hps[0], hps[-1]
+    first = analysis.periodic_orbits(p, lo.v, hi.v, stop_at_liftoff=False, steps_per_period=steps_per_period,
+                                     ds_max=ds_max, max_steps=300, max_roll_deg=40.0)
+    branches = [first]
+    if len(hps) > 1 and not first.stop_reason.startswith("reached the Hopf"):
+        branches.append(analysis.periodic_orbits(p, hi.v, lo.v, ds_max=ds_max, max_steps=150))
+    return branches
+
+
+def largest_nontrivial_multipliers(branch: analysis.PeriodicBranch) -> np.ndarray:
+    """Per orbit of the branch: the largest |Floquet multiplier| other than the trivial one (the one nearest 1)."""
+    return np.array([max(abs(mu) for j, mu in enumerate(pt.multipliers) if j != int(np.argmin(np.abs(pt.multipliers - 1))))
+                     for pt in branch.points])
+
+
+def normal_form_roll(h: analysis.HopfCriticality, span: float = 0.6, n: int = 30) -> tuple[np.ndarray, np.ndarray]:
+    """(v, roll amplitude [deg]) of the normal form's cycles over ``span`` m/s from the Hopf point, on the side where they exist."""
+    vs = np.linspace(h.v, h.v + span * math.copysign(1, -h.l1 * h.dre_dv * h.omega), n)
+    return vs, np.array([math.degrees(h.amplitude(v)[2]) for v in vs])
+
+
+def hopf_criticalities(p: TrailerParams, v_min: float, v_max: float) -> list[analysis.HopfCriticality]:
+    """The criticality (first Lyapunov coefficient, sense) of every Hopf point in [v_min, v_max]."""
+    return [analysis.criticality(p, hp.v) for hp in analysis.hopf_points(p, v_min, v_max)]
+
+
+def ef_plane(n_e: int, n_f: int) -> tuple[np.ndarray, np.ndarray]:
+    """The (e, f) grid [m] of Figs. 7b and 7c: ``n_e`` x ``n_f`` evenly spaced points over ``FIG7B``'s ranges."""
+    return np.linspace(FIG7B["e_min"], FIG7B["e_max"], n_e), np.linspace(FIG7B["f_min"], FIG7B["f_max"], n_f)
