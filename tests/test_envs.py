@@ -202,6 +202,14 @@ def test_make_works_without_a_prior_import():
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
+def test_registered_step_limits_are_the_tasks_episode_lengths():
+    from trailer_gym.envs import suitcase_task, trailer_task  # registration.py states them as literals
+
+    for env_id, kwargs in ENVS.items():
+        task = suitcase_task if "Suitcase" in env_id else trailer_task
+        assert kwargs["max_episode_steps"] == task.EPISODE_STEPS, env_id
+
+
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(env_id=st.sampled_from(IDS), seed=st.integers(0, 2**31 - 1), scale=st.floats(0.0, 1.0),
        randomize=st.booleans())

@@ -25,6 +25,7 @@ EARLY_HIT = {
     "trailer_gym/TrailerHitchDamper-v0": {"d0": 0.2, "distance": 2.0, "side": "right"},
     "trailer_gym/SuitcaseSpeed-v0": {"d0": 0.015, "distance": 0.3, "side": "left"},
 }
+EARLY_HIT.update({k.replace("-v0", "Realistic-v0"): v for k, v in EARLY_HIT.items()})  # the realistic variants
 
 
 def _action(env):
@@ -118,25 +119,25 @@ def test_trailer_geometry():
     env.reset(seed=0, options={"d0": 0.2, "distance": 5.0, "side": "left"})
     task = env.unwrapped.task
     p = task.config.vehicle
-    sc = rendering.scene(task, 0)
+    sc = task.scene(0)
     # rest: hitch at (0, 0, h), strut tops at (-l, -+b, h), wheels on the road below them
-    np.testing.assert_allclose(sc.A, [0.0, 0.0, p.h], atol=1e-12)
-    np.testing.assert_allclose(sc.tops, [[-p.l, -p.b, p.h], [-p.l, p.b, p.h]], atol=1e-12)
-    np.testing.assert_allclose(sc.bottoms[:, 2], 0.0, atol=1e-9)
-    assert sc.down.all()
-    np.testing.assert_allclose(sc.C, [-(p.l - p.e), 0.0, p.h + task.episode[0]["load_height"]], atol=1e-12)
-    assert sc.obstacle[0] == 1 and sc.obstacle[1] == pytest.approx(-p.l + 5.0)
+    np.testing.assert_allclose(sc.hitch, [0.0, 0.0, p.h], atol=1e-12)
+    np.testing.assert_allclose(sc.wheel_tops, [[-p.l, -p.b, p.h], [-p.l, p.b, p.h]], atol=1e-12)
+    np.testing.assert_allclose(sc.wheel_bottoms[:, 2], 0.0, atol=1e-9)
+    assert sc.wheel_down.all()
+    np.testing.assert_allclose(sc.centre_of_mass, [-(p.l - p.e), 0.0, p.h + task.episode[0]["load_height"]], atol=1e-12)
+    assert sc.obstacle.wheel == 1 and sc.obstacle.axis_x == pytest.approx(-p.l + 5.0)
     # roll phi > 0 raises the left side; yaw psi > 0 swings the tail to the right (Y < 0)
     task.x[0, 2] = math.radians(5.0)
-    sc = rendering.scene(task, 0)
-    assert sc.tops[1][2] > p.h > sc.tops[0][2]
+    sc = task.scene(0)
+    assert sc.wheel_tops[1][2] > p.h > sc.wheel_tops[0][2]
     task.x[0, 2], task.x[0, 0] = 0.0, math.radians(10.0)
-    sc = rendering.scene(task, 0)
-    assert sc.C[1] < 0 and sc.tops[0][1] < -p.b
+    sc = task.scene(0)
+    assert sc.centre_of_mass[1] < 0 and sc.wheel_tops[0][1] < -p.b
     # a wheel whose strut would have to stretch past the free length hangs above the road
     task.x[0, 0], task.x[0, 2] = 0.0, math.radians(15.0)
-    sc = rendering.scene(task, 0)
-    assert not sc.down[1] and sc.bottoms[1][2] > 0.01 and sc.down[0]
+    sc = task.scene(0)
+    assert not sc.wheel_down[1] and sc.wheel_bottoms[1][2] > 0.01 and sc.wheel_down[0]
     env.close()
 
 
@@ -145,20 +146,20 @@ def test_suitcase_geometry():
     env.reset(seed=0, options={"d0": 0.015, "distance": 0.3, "side": "right"})
     task = env.unwrapped.task
     veh = task.config.vehicle
-    sc = rendering.scene(task, 0)
-    np.testing.assert_allclose(sc.A, [task.Y[0, 7], 0.0, veh.H], atol=1e-12)
-    np.testing.assert_allclose(sc.tops[:, 2], 0.0, atol=1e-6)  # both wheels on the road
-    np.testing.assert_allclose(sc.tops[:, 1], [-veh.b, veh.b], atol=1e-9)
-    np.testing.assert_allclose(sc.A[0] - sc.tops[:, 0], veh.l_h, atol=1e-9)
-    assert sc.down.all() and sc.obstacle[0] == 0
+    sc = task.scene(0)
+    np.testing.assert_allclose(sc.hitch, [task.Y[0, 7], 0.0, veh.H], atol=1e-12)
+    np.testing.assert_allclose(sc.wheel_tops[:, 2], 0.0, atol=1e-6)  # both wheels on the road
+    np.testing.assert_allclose(sc.wheel_tops[:, 1], [-veh.b, veh.b], atol=1e-9)
+    np.testing.assert_allclose(sc.hitch[0] - sc.wheel_tops[:, 0], veh.l_h, atol=1e-9)
+    assert sc.wheel_down.all() and sc.obstacle.wheel == 0
     for _ in range(40):  # the right wheel hits the obstacle and the case rocks: a wheel leaves the road
         _, _, terminated, _, _ = env.step(_action(env))
-        sc = rendering.scene(task, 0)
-        if not sc.down.all() or terminated:
+        sc = task.scene(0)
+        if not sc.wheel_down.all() or terminated:
             break
-    assert not sc.down.all()
-    lifted = int(np.flatnonzero(~sc.down)[0])
-    assert sc.tops[lifted][2] > 1e-4
+    assert not sc.wheel_down.all()
+    lifted = int(np.flatnonzero(~sc.wheel_down)[0])
+    assert sc.wheel_tops[lifted][2] > 1e-4
     env.close()
 
 
@@ -167,7 +168,7 @@ def test_missing_pygame_raises_dependency_not_installed(monkeypatch):
     env.reset(seed=0)
     monkeypatch.setitem(sys.modules, "pygame", None)  # import pygame -> ImportError
     with pytest.raises(gym.error.DependencyNotInstalled, match=r"pip install trailer_gym\[render\]"):
-        rendering.Renderer(20).render(env.unwrapped.task, 0, "rgb_array")
+        rendering.Renderer(20).render(env.unwrapped.task.scene(0), "rgb_array")
     env.close()
 
 
@@ -175,7 +176,8 @@ def test_vector_members_render_separately():
     venv = gym.make_vec("trailer_gym/TrailerSpeed-v0", num_envs=2, vectorization_mode="vector_entry_point")
     venv.reset(seed=[0, 1])
     renderer = rendering.Renderer(20)
-    a, b = renderer.render(venv.unwrapped.task, 0), renderer.render(venv.unwrapped.task, 1)
+    task = venv.unwrapped.task
+    a, b = renderer.render(task.scene(0), member=0), renderer.render(task.scene(1), member=1)
     assert a.shape == b.shape == (400, 600, 3) and not np.array_equal(a, b)
     assert len(renderer._trails) == 2
     renderer.close()

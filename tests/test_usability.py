@@ -72,7 +72,7 @@ def test_help_of_each_env_lists_every_config_field(env_id):
     cls = type(env.unwrapped)
     text = pydoc.render_doc(cls, renderer=pydoc.plaintext)
     section = text[text.index("## Config fields"):]
-    fields = [f.name for f in dataclasses.fields(env.unwrapped.config) if f.name != "task"]
+    fields = [f.name for f in dataclasses.fields(env.unwrapped.config) if f.name != "control"]
     assert len(fields) > 15
     for name in fields:
         assert f"| `{name}` |" in section, name
@@ -103,8 +103,8 @@ def test_env_specs_state_the_true_observation_bounds(env_id):
 
 
 # ---------------------------------------------------------------------------------------- CLIs
-def test_rendering_help_creates_no_folder(tmp_path):
-    res = subprocess.run([sys.executable, "-m", "trailer_gym.envs.rendering", "--help"], cwd=tmp_path, env=_env(),
+def test_snapshots_help_creates_no_folder(tmp_path):
+    res = subprocess.run([sys.executable, "-m", "trailer_gym.envs.snapshots", "--help"], cwd=tmp_path, env=_env(),
                          capture_output=True, text=True, timeout=120)
     assert res.returncode == 0 and "usage:" in res.stdout and "directory" in res.stdout
     assert list(tmp_path.iterdir()) == []

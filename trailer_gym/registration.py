@@ -9,7 +9,7 @@ from __future__ import annotations
 import gymnasium as gym
 
 TRAILER_EPISODE_STEPS = 800  # 40 s at 20 Hz (trailer_gym.envs.trailer_task.EPISODE_STEPS)
-SUITCASE_EPISODE_STEPS = 400  # 20 s at 20 Hz (trailer_gym.envs.suitcase.EPISODE_STEPS)
+SUITCASE_EPISODE_STEPS = 400  # 20 s at 20 Hz (trailer_gym.envs.suitcase_task.EPISODE_STEPS)
 
 
 def _entry(module: str, cls: str, steps: int) -> dict:

@@ -1,33 +1,53 @@
 """Thin Gymnasium shells over a batched task: one code path for the single and the vector env.
 
-A *task* holds n members as arrays and implements::
-
-    reset_member(i, rng, options)            draw member i's episode from rng
-    step(actions (n, k), active (n,) bool)   -> reward (n,), terminated (n,)
-    step_infos()                              -> the last step's infos {key: (n,) array}
-    step_info(i)                              -> member i's last-step info, Python scalars
-    observe()                                 -> (n, obs_dim) float32
-    member_info(i)                            -> dict of Python scalars (reset info, same keys)
-
-``TaskEnv`` runs a task with n = 1, ``TaskVectorEnv`` with n = num_envs (its own time limit and
+``TaskEnv`` runs a ``Task`` with n = 1, ``TaskVectorEnv`` with n = num_envs (its own time limit and
 autoreset, NEXT_STEP or SAME_STEP); both call the same numba kernels, so the vector env equals N
-single envs step for step.
+single envs step for step. The shells talk to the task through the ``Task`` protocol only.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import inspect
-import numbers
-from typing import Any
+from typing import Any, Protocol, Sequence
 
 import gymnasium as gym
 import numpy as np
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 
-from trailer_gym.common.validation import boolean, integer, one_of, real
+from trailer_gym.common.validation import integer, one_of
+from trailer_gym.envs.scene import Scene
+
+
+class Task(Protocol):
+    """n members of one task as arrays; what the shells and the renderer need of it.
+
+    ``infos()`` describes each member's latest event: after ``reset_members`` its reward terms are 0
+    and its termination cause ""; so the reset info and the step info have the same keys.
+    """
+
+    config: Any  # the task config (the shells read ``config.control_dt``)
+    n: int  # number of members
+    observation_space: gym.spaces.Box  # of one member
+    action_space: gym.spaces.Box  # of one member
+
+    def reset_members(self, members: Sequence[int], rngs: Sequence[np.random.Generator],
+                      options: Sequence[dict | None]) -> None:
+        """Draw a new episode for each member ``members[k]`` from ``rngs[k]``, fixed by ``options[k]``."""
+
+    def observe(self) -> np.ndarray:
+        """The observations of all members, (n, obs_dim) float32 (a fresh array)."""
+
+    def step(self, actions: np.ndarray, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """One control step of the members with ``active`` (n,) set: actions (n, k) clipped to the
+        action space -> reward (n,), terminated (n,) (0 and False for the others)."""
+
+    def infos(self) -> dict[str, np.ndarray]:
+        """The info of every member's latest reset or step, {key: (n,) array}."""
+
+    def scene(self, i: int) -> Scene:
+        """What a frame of member i shows (``trailer_gym.envs.scene``)."""
 
 
 def check_action(action: Any, space: gym.spaces.Box, batch: int | None = None) -> np.ndarray:
@@ -50,144 +70,12 @@ def check_action(action: Any, space: gym.spaces.Box, batch: int | None = None) -
     return np.clip(arr, space.low, space.high)
 
 
-def reject_unknown(kwargs: dict[str, Any], allowed: set[str], env_id: str) -> None:
-    unknown = sorted(set(kwargs) - allowed)
-    if unknown:
-        raise TypeError(f"{env_id}: unknown argument(s) {unknown}; allowed: {sorted(allowed)}")
-
-
-def build_config(cls, env_id: str, defaults: dict[str, Any], kwargs: dict[str, Any], fixed: set[str] = frozenset()):
-    """A task config from gym.make keyword arguments: unknown names are an error; ranges may be
-    given as (low, high) tuples or a single number."""
-    from trailer_gym.envs.trailer_task import Range
-
-    reject_unknown(kwargs, cls.field_names() - set(fixed), env_id)
-    template = cls(**defaults)
-    types = {f.name: f.type for f in dataclasses.fields(cls)}
-    values = dict(kwargs)
-    for key, value in kwargs.items():
-        if isinstance(getattr(template, key), Range) and not isinstance(value, Range):
-            values[key] = _range(key, value)
-        else:
-            values[key] = _typed(key, types[key], value)
-    return cls(**{**defaults, **values})
-
-
-def _range(key: str, value) -> Any:
-    from trailer_gym.envs.trailer_task import Range
-
-    allowed = "a number or a (low, high) pair of finite numbers with low <= high"
-    if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)):
-        low = high = value
-    elif isinstance(value, (tuple, list, np.ndarray)) and len(value) == 2:
-        low, high = value
-    else:
-        raise TypeError(f"{key} must be {allowed}, got {value!r}")
-    low, high = real(f"{key}[0] (low)", low), real(f"{key}[1] (high)", high)
-    if not low <= high:
-        raise ValueError(f"{key} must be {allowed}, got ({low}, {high})")
-    return Range(low, high)
-
-
-def _typed(key: str, annotation: Any, value):
-    """Check a gym.make keyword against the config field's declared type (bool, int, float, str):
-    "False" is not a bool, 2.5 not an int, NaN no float of a config."""
-    name = annotation if isinstance(annotation, str) else getattr(annotation, "__name__", "")
-    if name == "bool":
-        return boolean(key, value)
-    if name == "int":
-        return integer(key, value)
-    if name == "float":
-        return real(key, value, finite=False)  # inf is meaningful for some fields; each config checks ranges
-    if name == "str" and not isinstance(value, str):
-        raise TypeError(f"{key} must be a str, got {value!r} ({type(value).__name__})")
-    return value
-
-
-def _field_comments(cls) -> dict[str, str]:
-    """The trailing comment of each field line in the dataclass's source (its meaning and unit)."""
-    import io
-    import tokenize
-
-    out: dict[str, str] = {}
-    try:
-        source = inspect.getsource(cls)
-    except (OSError, TypeError):
-        return out
-    line_field: dict[int, str] = {}
-    tokens = list(tokenize.generate_tokens(io.StringIO(source).readline))
-    for k, tok in enumerate(tokens[:-1]):
-        if tok.type == tokenize.NAME and tokens[k + 1].string == ":" and tok.start[1] == 4:
-            line_field[tok.start[0]] = tok.string
-        elif tok.type == tokenize.COMMENT and tok.start[0] in line_field:
-            out[line_field[tok.start[0]]] = tok.string.lstrip("#").strip()
-    return out
-
-
-def _format_default(value: Any) -> str:
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        fields = dataclasses.fields(value)
-        if all(f.default is not dataclasses.MISSING for f in fields) and value == type(value)():
-            return f"{type(value).__name__}()"
-        return f"{type(value).__name__}({', '.join(_format_default(getattr(value, f.name)) for f in fields)})"
-    if isinstance(value, float):
-        text = repr(value)
-        return text if len(text) <= 10 else f"{value:.6g}"
-    return repr(value)
-
-
-def config_table(cls, defaults: dict[str, Any] | None = None, fixed: set[str] = frozenset()) -> str:
-    """A markdown table of a task config's fields -- name, default (with the env's ``defaults``),
-    meaning and unit (the field's comment) -- for the env docstrings (``help(env.unwrapped)``)."""
-    template = cls(**(defaults or {}))
-    comments = _field_comments(cls)
-    rows = ["| argument | default | meaning [unit] |", "|---|---|---|"]
-    for f in dataclasses.fields(cls):
-        if f.name in fixed:
-            continue
-        meaning = comments.get(f.name) or (f"weight of the reward term {f.name[2:]}" if f.name.startswith("w_")
-                                           else "")
-        rows.append(f"| `{f.name}` | `{_format_default(getattr(template, f.name))}` | {meaning} |")
-    return "\n".join(rows)
-
-
-#: the parameters before the config fields in the envs' signatures (``document_config``)
-SINGLE_ENV_PARAMS = (inspect.Parameter("render_mode", inspect.Parameter.POSITIONAL_OR_KEYWORD, default=None),)
-VECTOR_ENV_PARAMS = (
-    inspect.Parameter("num_envs", inspect.Parameter.POSITIONAL_OR_KEYWORD),
-    inspect.Parameter("autoreset_mode", inspect.Parameter.POSITIONAL_OR_KEYWORD, default=AutoresetMode.NEXT_STEP),
-    inspect.Parameter("max_episode_steps", inspect.Parameter.POSITIONAL_OR_KEYWORD, default=None),
-    inspect.Parameter("render_mode", inspect.Parameter.POSITIONAL_OR_KEYWORD, default=None))
-
-
-def document_config(env_cls, config_cls, defaults: dict[str, Any] | None = None, fixed: set[str] = frozenset(),
-                    extra: tuple[inspect.Parameter, ...] = SINGLE_ENV_PARAMS):
-    """Append the config's field table to ``env_cls``'s docstring (section "## Config fields") and give
-    its ``__init__`` a signature with every field as a keyword argument, so that ``help()`` and
-    ``inspect.signature`` show the arguments hidden behind ``**kwargs``. Returns ``env_cls``."""
-    table = config_table(config_cls, defaults, fixed)
-    indent = "    "
-    section = (f"\n{indent}## Config fields\n\n{indent}Keyword arguments of `gym.make` (fields of "
-               f"`{config_cls.__name__}`; defaults as this env sets them):\n\n"
-               + "\n".join(indent + row for row in table.splitlines()) + "\n")
-    env_cls.__doc__ = (env_cls.__doc__ or "").rstrip() + "\n" + section
-    template = config_cls(**(defaults or {}))
-    init = env_cls.__dict__.get("__init__")
-    if init is not None:
-        params = [inspect.Parameter("self", inspect.Parameter.POSITIONAL_OR_KEYWORD), *extra]
-        params += [inspect.Parameter(f.name, inspect.Parameter.KEYWORD_ONLY, default=getattr(template, f.name),
-                                     annotation=f.type)
-                   for f in dataclasses.fields(config_cls) if f.name not in fixed]
-        init.__signature__ = inspect.Signature(params)
-    return env_cls
-
-
 class TaskEnv(gym.Env):
     """Single environment: a task with one member; subclasses call ``_setup`` in __init__."""
 
-    task: Any
+    task: Task
 
-    def _setup(self, config: Any, task: Any, render_mode: str | None) -> None:
+    def _setup(self, config: Any, task: Task, render_mode: str | None) -> None:
         self.config, self.task = config, task
         self.observation_space, self.action_space = task.observation_space, task.action_space
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -198,30 +86,33 @@ class TaskEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         _check_seed("seed", seed)
         super().reset(seed=seed)
-        self.task.reset_member(0, self.np_random, options)
+        self.task.reset_members([0], [self.np_random], [options])
         self._has_reset = True
-        return self.task.observe()[0].copy(), self.task.member_info(0)
+        return self.task.observe()[0], self._info()
 
     def step(self, action):
         if not getattr(self, "_has_reset", False):
             raise gym.error.ResetNeeded("call reset() before step(): the episode has not been drawn yet")
         act = check_action(action, self.action_space)[None]
         reward, terminated = self.task.step(act, _ONE)
-        info = self.task.step_info(0)
+        info = self._info()
         if self.render_mode == "human":
             self.render()
-        return self.task.observe()[0].copy(), float(reward[0]), bool(terminated[0]), False, info
+        return self.task.observe()[0], float(reward[0]), bool(terminated[0]), False, info
+
+    def _info(self) -> dict:
+        return {key: _item(value[0]) for key, value in self.task.infos().items()}
 
     def render(self):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
             return None
-        return self.renderer.render(self.task, 0, self.render_mode)
+        return self.renderer.render(self.task.scene(0), self.render_mode)
 
     @property
     def renderer(self):
         if getattr(self, "_renderer", None) is None:
-            from trailer_gym.envs.rendering import Renderer
+            from trailer_gym.envs.rendering import Renderer  # pygame only when a frame is asked for
 
             self._renderer = Renderer(self.metadata["render_fps"])
         return self._renderer
@@ -239,7 +130,7 @@ class TaskVectorEnv(gym.vector.VectorEnv):
     (None: the env's default, else an integer >= 1) before it runs (``__init_subclass__``), so
     ``max_episode_steps=0`` cannot turn into the default through ``0 or default``."""
 
-    task: Any
+    task: Task
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
@@ -293,76 +184,85 @@ class TaskVectorEnv(gym.vector.VectorEnv):
         self._needs_reset = np.zeros(num_envs, dtype=bool)
         self._rngs: list[np.random.Generator | None] = [None] * num_envs
 
-    def _reset_member(self, i: int, seed: int | None, options: dict | None) -> None:
-        if seed is not None or self._rngs[i] is None:
-            self._rngs[i], _ = seeding.np_random(seed)
-        self.task.reset_member(i, self._rngs[i], options)
-        self._elapsed[i] = 0
+    def _redraw(self, members: Sequence[int], seeds: Sequence[int | None], options: Sequence[dict | None]) -> None:
+        """New episodes for ``members``; a member's seed None continues its own random stream."""
+        for i, seed in zip(members, seeds):
+            if seed is not None or self._rngs[i] is None:
+                self._rngs[i], _ = seeding.np_random(seed)
+        self.task.reset_members(members, [self._rngs[i] for i in members], options)
+        self._elapsed[list(members)] = 0
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict | None = None):
+        """Reset every member: ``seed`` an integer (member i gets seed + i), a list of num_envs seeds or
+        None; the same ``options`` for every member (``reset_members`` takes one per member)."""
         if seed is None or isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
             _check_seed("seed", seed)
             seeds = [None if seed is None else int(seed) + i for i in range(self.num_envs)]
         else:
             if not isinstance(seed, (list, tuple, np.ndarray)):
-                raise TypeError(f"seed must be None, an integer >= 0 or a list of {self.num_envs} of them, got {seed!r}")
+                raise TypeError(f"seed must be None, an integer >= 0 or a list of {self.num_envs} of them, "
+                                f"got {seed!r}")
             seeds = list(seed)
             if len(seeds) != self.num_envs:
                 raise ValueError(f"seed must be a list of num_envs = {self.num_envs} seeds, got {len(seeds)}")
-            for i, s in enumerate(seeds):
-                _check_seed(f"seed[{i}]", s)
+        return self.reset_members(seeds, [options] * self.num_envs)
+
+    def reset_members(self, seeds: Sequence[int | None], options: Sequence[dict | None]):
+        """Reset every member i with its own ``seeds[i]`` (None: continue its random stream) and
+        ``options[i]`` (reset options or None) -> (observations, infos) as ``reset``."""
+        for name, values in (("seeds", seeds), ("options", options)):
+            if len(values) != self.num_envs:
+                raise ValueError(f"{name} must hold num_envs = {self.num_envs} entries, got {len(values)}")
         for i, s in enumerate(seeds):
-            self._reset_member(i, s, options)
+            _check_seed(f"seed[{i}]", s)
+        self._redraw(range(self.num_envs), seeds, options)
         self._needs_reset[:] = False
-        infos: dict[str, Any] = {}
-        for i in range(self.num_envs):
-            infos = self._add_info(infos, self.task.member_info(i), i)
-        return self.task.observe().copy(), infos
+        return self.task.observe(), _with_masks(self.task.infos())
 
     def step(self, actions):
         if self._rngs[0] is None:
             raise gym.error.ResetNeeded("call reset() before step(): no episode has been drawn yet")
         acts = check_action(actions, self.single_action_space, self.num_envs)
-        resetting = self._needs_reset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else np.zeros(self.num_envs, bool)
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
+            resetting = self._needs_reset.copy()
+        else:
+            resetting = np.zeros(self.num_envs, bool)
         active = ~resetting
         reward, terminated = self.task.step(acts, active)
-        step_infos = self.task.step_infos()
         self._elapsed[active] += 1
         truncated = active & (self._elapsed >= self.max_episode_steps)
         terminated = terminated & active
         reward = np.where(active, reward, 0.0)
-        infos = {key: value for key, value in step_infos.items()}
-        for key in step_infos:
-            infos["_" + key] = np.ones(self.num_envs, dtype=bool)
         done = terminated | truncated
+        extra: dict[str, Any] = {}
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
-            for i in np.flatnonzero(resetting):
-                self._reset_member(i, None, None)
-                self._overwrite_info(infos, self.task.member_info(i), i)
-            obs = self.task.observe().copy()
+            self._autoreset(np.flatnonzero(resetting))
             self._needs_reset = done
-        else:
-            obs = self.task.observe().copy()
-            if done.any():
-                final_obs = np.full(self.num_envs, None, dtype=object)
-                final_info: dict[str, Any] = {}
-                for i in np.flatnonzero(done):
-                    final_obs[i] = obs[i].copy()
-                    final_info = self._add_info(final_info, {k: _item(v[i]) for k, v in step_infos.items()}, i)
-                    self._reset_member(i, None, None)
-                    self._overwrite_info(infos, self.task.member_info(i), i)
-                infos["final_obs"], infos["_final_obs"] = final_obs, done.copy()
-                infos["final_info"], infos["_final_info"] = final_info, done.copy()
-                obs = self.task.observe().copy()
-        return obs, reward, terminated, truncated, infos
+        elif done.any():
+            ending, step_infos = self.task.observe(), self.task.infos()
+            final_obs = np.full(self.num_envs, None, dtype=object)
+            final_info: dict[str, Any] = {}
+            for i in np.flatnonzero(done):
+                final_obs[i] = ending[i]
+                final_info = self._add_info(final_info, {k: _item(v[i]) for k, v in step_infos.items()}, i)
+            self._autoreset(np.flatnonzero(done))
+            extra = {"final_obs": final_obs, "_final_obs": done.copy(), "final_info": final_info,
+                     "_final_info": done.copy()}
+        return self.task.observe(), reward, terminated, truncated, {**_with_masks(self.task.infos()), **extra}
 
-    @staticmethod
-    def _overwrite_info(infos: dict, member_info: dict, i: int) -> None:
-        for key, value in member_info.items():
-            infos[key][i] = value
+    def _autoreset(self, members: np.ndarray) -> None:
+        """Autoreset: new episodes for ``members`` from their own random streams, without options."""
+        if len(members):
+            self._redraw(members.tolist(), [None] * len(members), [None] * len(members))
 
 
 _ONE = np.ones(1, dtype=bool)
+
+
+def _with_masks(infos: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The vector env's info format: every key with its "_key" mask (here: every member has it)."""
+    n = len(next(iter(infos.values())))
+    return {**infos, **{"_" + key: np.ones(n, dtype=bool) for key in infos}}
 
 
 def _check_seed(name: str, seed) -> None:

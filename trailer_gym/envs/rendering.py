@@ -1,4 +1,4 @@
-"""pygame renderer of the trailer and suitcase tasks (``render_mode="rgb_array"`` or ``"human"``).
+"""pygame drawing of a ``Scene`` (``render_mode="rgb_array"`` or ``"human"``).
 
 One 600 x 400 frame per call, three panels::
 
@@ -12,13 +12,8 @@ One 600 x 400 frame per call, three panels::
     | wheels, road, lift, wheel-load bars   | damper c1, angles      |
     +--------------------------------------+------------------------+
 
-Every drawn point is the model's geometry at true scale (per view): ground = A + R p for a body
-point p, with A the hitch / handle point. Trailer (``TrailerTask``): A = (s, u, h),
-R = Rz(psi) Ry(theta) Rx(phi), strut tops at (-l, -+b, 0) (right first), struts along body z down
-to the road; a strut longer than its free length L0 hangs the wheel above the road, and a wheel
-without load is drawn grey (lifted) and leaves a gap in its trail. Suitcase
-(``SuitcaseTask``): A = (X_A, u_A, H), R from the quaternion, point wheels at (-l, -+b, 0).
-Drawn shapes that the models leave open (load box, car, walker, tyre size) are schematic.
+The geometry comes from the task (``Task.scene``, ``trailer_gym.envs.scene``); the car and the
+walker are schematic. A lifted wheel is drawn grey and leaves a gap in its trail.
 
 pygame is imported lazily (the ``[render]`` extra); ``"human"`` works headless with
 ``SDL_VIDEODRIVER=dummy``.
@@ -29,10 +24,13 @@ from __future__ import annotations
 import math
 import os
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import Hashable
 
 import numpy as np
 from gymnasium.error import DependencyNotInstalled
+
+from trailer_gym.envs.scene import Scene
 
 WIDTH, HEIGHT = 600, 400  # frame size [px]; rgb_array frames are (HEIGHT, WIDTH, 3) uint8
 TOP_H = 215  # height of the top view; below it the rear view (left) and the gauges (right)
@@ -62,26 +60,14 @@ _WARN = (210, 40, 40)
 _PANEL = (248, 248, 244)
 
 
-def _pygame():
+def import_pygame():
+    """pygame, or DependencyNotInstalled naming the ``[render]`` extra."""
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
     try:
         import pygame
     except ImportError as err:
         raise DependencyNotInstalled("pygame is not installed, run `pip install trailer_gym[render]`") from err
     return pygame
-
-
-def _finite(a) -> np.ndarray:
-    return np.nan_to_num(np.asarray(a, dtype=np.float64), nan=0.0, posinf=0.0, neginf=0.0)
-
-
-def _rot_zyx(psi: float, theta: float, phi: float) -> np.ndarray:
-    """R = Rz(psi) Ry(theta) Rx(phi) (the trailer's body rotation, derivation module)."""
-    cz, sz, cy, sy, cx, sx = math.cos(psi), math.sin(psi), math.cos(theta), math.sin(theta), math.cos(phi), math.sin(phi)
-    Rz = np.array([[cz, -sz, 0.0], [sz, cz, 0.0], [0.0, 0.0, 1.0]])
-    Ry = np.array([[cy, 0.0, sy], [0.0, 1.0, 0.0], [-sy, 0.0, cy]])
-    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cx, -sx], [0.0, sx, cx]])
-    return Rz @ Ry @ Rx
 
 
 def _px(x: float, y: float) -> tuple[float, float]:
@@ -93,10 +79,6 @@ def _polygon(pg, surf, colour, points, width=0):
     """pygame.draw.polygon that skips a degenerate outline (a failed state squashed to a point)."""
     if len(points) >= 3:
         pg.draw.polygon(surf, colour, points, width)
-
-
-def _box(x0, x1, y0, y1, z0, z1) -> np.ndarray:
-    return np.array([[x, y, z] for x in (x0, x1) for y in (y0, y1) for z in (z0, z1)], dtype=np.float64)
 
 
 def _hull(points) -> list[tuple[float, float]]:
@@ -121,147 +103,13 @@ def _hull(points) -> list[tuple[float, float]]:
 
 
 @dataclass
-class _Scene:
-    """Everything one frame draws, in ground coordinates (X forward, Y left, Z up; metres, N)."""
-
-    kind: str  # "trailer" or "suitcase"
-    title: str
-    A: np.ndarray  # hitch / handle point
-    R: np.ndarray  # body rotation
-    box: np.ndarray  # (8, 3) body corners of the load box / case, body frame
-    C: np.ndarray  # centre of mass, ground
-    tops: np.ndarray  # (2, 3) strut tops (trailer) or wheel points (suitcase), ground, [right, left]
-    bottoms: np.ndarray  # (2, 3) lowest point of each wheel, ground
-    down: np.ndarray  # (2,) bool: wheel on the road
-    road_z: np.ndarray  # (2,) road height under each wheel
-    tyre_radius: float
-    tyre_width: float
-    loads: np.ndarray  # (2,) wheel loads [right, left] [N]
-    load_ref: float  # static load of both wheels together [N]
-    obstacle: np.ndarray  # [wheel index or -1, ground X of the axis, r0, wheel radius]
-    b: float
-    v: float
-    v_des: float
-    v_max: float
-    accel: float
-    psi: float
-    theta: float
-    phi: float
-    status: str
-    lines: list[str] = field(default_factory=list)  # extra gauge text
-    damper: tuple[float, float, float] | None = None  # (c1, c1_min, c1_max)
-    yref: float = 0.0  # lateral position the views follow
-
-    @property
-    def X(self) -> float:
-        return float(self.A[0])
-
-
-def _trailer_scene(task, i: int) -> _Scene:
-    from trailer_gym.trailer import kernel as core
-    from trailer_gym.trailer.road import road_height
-
-    cfg = task.config
-    x = _finite(task.x[i])
-    p = _finite(task.params[i])
-    psi, theta, phi, u, s, v = x[0], x[1], x[2], x[3], x[8], x[9]
-    l, b, e, f, h, m, k = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
-    g = p[17]
-    R = _rot_zyx(psi, theta, phi)
-    A = np.array([s, u, h])
-    obstacle = _finite(task.obstacles[i])
-    ez = R[:, 2]
-    L0 = h + m * g * (l - e) / (2.0 * k * l)  # the static free length of the struts (paper §3)
-    tops, bottoms, down, road_z = np.zeros((2, 3)), np.zeros((2, 3)), np.zeros(2, bool), np.zeros(2)
-    for w, y in enumerate((-b, b)):
-        top = A + R @ np.array([-l, y, 0.0])
-        z_road = road_height(float(top[0]), obstacle, w)[0]  # read below the strut top, as the kernel does
-        d = (top[2] - z_road) / ez[2] if abs(ez[2]) > 1e-6 else L0
-        tops[w], road_z[w] = top, z_road
-        # off the road: the strut would stretch past its free length, or the tyre carries no load
-        # (eq. 9: the damper can unload a wheel before the spring is at its free length)
-        down[w] = d <= L0 + 1e-4 and task.loads[i, w] > 1e-3 * m * g
-        bottoms[w] = top - min(d, L0) * ez  # a lifted wheel hangs at the free length
-    front = -max(0.25 * l, 0.6)
-    box = _box(-l - 0.6, front, -(b + 0.2), b + 0.2, 0.0, max(2.0 * f, 0.4))
-    status = core.STATUS_NAMES[int(task.status[i])] if 0 <= int(task.status[i]) < len(core.STATUS_NAMES) else "?"
-    load_ref = m * g * (l - e) / l
-    lines = [f"roll {math.degrees(phi):+5.1f} deg   yaw {math.degrees(psi):+5.1f} deg",
-             f"pitch {math.degrees(theta):+5.1f} deg   hitch u {100 * u:+5.1f} cm"]
-    damper = None
-    if cfg.task == "damper":
-        damper = (float(p[9]), float(cfg.c1_min), float(cfg.c1_max))
-    title = "TrailerSpeed" if cfg.task == "speed" else "TrailerHitchDamper"
-    return _Scene(
-        kind="trailer", title=title, A=A, R=R, box=box, C=A + R @ np.array([-(l - e), 0.0, f]), tops=tops,
-        bottoms=bottoms, down=down, road_z=road_z, tyre_radius=float(cfg.tyre_radius), tyre_width=0.2,
-        loads=_finite(task.loads[i]), load_ref=load_ref, obstacle=obstacle, b=b, v=v, v_des=float(task.v_des[i]),
-        v_max=float(max(cfg.desired_speed.high, task.v_des[i]) + cfg.speed_margin), accel=float(task.accel[i]),
-        psi=psi, theta=theta, phi=phi, status=status, lines=lines, damper=damper, yref=0.0)
-
-
-def _suitcase_scene(task, i: int) -> _Scene:
-    from trailer_gym.suitcase import spatial as S
-
-    cfg = task.config
-    veh = cfg.vehicle
-    Y = _finite(task.Y[i])
-    q = Y[0:4]
-    if not np.any(q):
-        q = np.array([1.0, 0.0, 0.0, 0.0])
-    q = q / np.linalg.norm(q)
-    R = np.array(S.rotation((q[0], q[1], q[2], q[3]))).reshape(3, 3)
-    l, b, e, f, H, rw = veh.l, veh.b, veh.e, veh.f, veh.H, veh.wheel_radius
-    A = np.array([Y[7], Y[9], H])
-    obstacle = _finite(task.O[i])
-    mode = int(task.modes[i])
-    tops, down, road_z = np.zeros((2, 3)), np.zeros(2, bool), np.zeros(2)
-    for w, y in enumerate((-b, b)):
-        tops[w] = A + R @ np.array([-l, y, 0.0])
-        road_z[w] = S.profile(float(tops[w][0]), w, obstacle)[0]
-        down[w] = bool(mode >> w & 1)
-    obs = _finite(task._obs[i])
-    psi, theta, phi = obs[0], obs[1], obs[2]
-    zf = max(abs(2.0 * f), 0.04)
-    box = _box(-l, -l + max(2.0 * e, 0.1), -(b + 0.03), b + 0.03, min(0.0, math.copysign(zf, f)),
-               max(0.0, math.copysign(zf, f)))
-    # static share of the weight on the wheels in rectilinear motion (moments about the hand)
-    th0 = veh.pitch0
-    xc = -(l - e) * math.cos(th0) + f * math.sin(th0)
-    load_ref = veh.m * veh.g * xc / (-l * math.cos(th0))
-    status = S.STATUS_NAMES[int(task.status[i])] if 0 <= int(task.status[i]) < len(S.STATUS_NAMES) else "?"
-    if status == "rolled_over":
-        status = "tipped over"
-    contact = ("airborne", "right wheel only", "left wheel only", "both wheels")[mode & 3]
-    if mode & 4:
-        contact += ", sliding"
-    lines = [f"roll {math.degrees(phi):+5.1f} deg   yaw {math.degrees(psi):+5.1f} deg",
-             f"pitch {math.degrees(theta - veh.pitch0):+5.1f} deg   {contact}"]
-    return _Scene(
-        kind="suitcase", title="SuitcaseSpeed", A=A, R=R, box=box, C=A + R @ np.array([-(l - e), 0.0, f]),
-        tops=tops, bottoms=tops.copy(), down=down, road_z=road_z, tyre_radius=rw, tyre_width=0.025,
-        loads=obs[6:8], load_ref=load_ref, obstacle=obstacle, b=b, v=float(Y[8]), v_des=float(task.v_des[i]),
-        v_max=float(max(cfg.desired_speed.high, task.v_des[i]) + cfg.speed_margin), accel=float(task.accel[i]),
-        psi=psi, theta=theta, phi=phi, status=status, lines=lines, yref=float(Y[9]))
-
-
-def scene(task, i: int) -> _Scene:
-    """The drawable description of member i of a TrailerTask or SuitcaseTask."""
-    if hasattr(task, "Y") and hasattr(task, "modes"):
-        return _suitcase_scene(task, i)
-    if hasattr(task, "x") and hasattr(task, "loads"):
-        return _trailer_scene(task, i)
-    raise TypeError(f"cannot render a {type(task).__name__}")
-
-
-@dataclass
 class _Trail:
     last_x: float
     points: deque  # of ((X, Y) or None, (X, Y) or None): right, left wheel; None while lifted
 
 
 class Renderer:
-    """Draws a task member into a 600 x 400 frame; keeps per-member wheel trails and the window."""
+    """Draws scenes into 600 x 400 frames; keeps a wheel trail per member and the window."""
 
     def __init__(self, fps: float = 20):
         self.fps = float(fps)
@@ -270,15 +118,16 @@ class Renderer:
         self._window = None
         self._clock = None
         self._fonts: dict[int, object] = {}
-        self._trails: dict[tuple[int, int], _Trail] = {}
+        self._trails: dict[Hashable, _Trail] = {}
 
     # ---------------------------------------------------------------- public
-    def render(self, task, i: int = 0, mode: str = "rgb_array"):
+    def render(self, sc: Scene, mode: str = "rgb_array", member: Hashable = 0):
+        """Draw ``sc``: an (HEIGHT, WIDTH, 3) uint8 frame (``"rgb_array"``) or into the window
+        (``"human"``, returns None); ``member`` names whose wheel trail the scene extends."""
         if mode not in ("rgb_array", "human"):
             raise ValueError(f"render mode must be 'rgb_array' or 'human', got {mode!r}")
         pg = self._init()
-        sc = scene(task, i)
-        trail = self._update_trail(task, i, sc)
+        trail = self._update_trail(member, sc)
         surf = self._surface
         surf.fill(_BG)
         self._top_view(surf, sc, trail)
@@ -306,7 +155,7 @@ class Renderer:
     # ---------------------------------------------------------------- setup
     def _init(self):
         if self._pg is None:
-            pg = _pygame()
+            pg = import_pygame()
             self._pg = pg
             self._surface = pg.Surface((WIDTH, HEIGHT))
         pg = self._pg
@@ -327,19 +176,18 @@ class Renderer:
         surf.blit(img, rect)
 
     # ---------------------------------------------------------------- trail
-    def _update_trail(self, task, i: int, sc: _Scene) -> _Trail:
-        key = (id(task), i)
+    def _update_trail(self, key: Hashable, sc: Scene) -> _Trail:
         trail = self._trails.get(key)
         if trail is None or sc.X < trail.last_x - 1e-9:  # first frame or a new episode
             trail = self._trails[key] = _Trail(sc.X, deque(maxlen=TRAIL_LENGTH))
         if not trail.points or sc.X > trail.last_x:
-            trail.points.append(tuple((float(sc.bottoms[w][0]), float(sc.bottoms[w][1])) if sc.down[w] else None
-                                      for w in range(2)))
+            trail.points.append(tuple((float(sc.wheel_bottoms[w][0]), float(sc.wheel_bottoms[w][1]))
+                                      if sc.wheel_down[w] else None for w in range(2)))
         trail.last_x = sc.X
         return trail
 
     # ---------------------------------------------------------------- top view
-    def _top_view(self, surf, sc: _Scene, trail: _Trail):
+    def _top_view(self, surf, sc: Scene, trail: _Trail):
         pg = self._pg
         k, x_hitch, _ = _SCALES[sc.kind]
         cy = TOP_H / 2
@@ -347,7 +195,7 @@ class Renderer:
         surf.set_clip(clip)
 
         def P(X, Y):
-            return _px(x_hitch + (X - sc.X) * k, cy - (Y - sc.yref) * k)
+            return _px(x_hitch + (X - sc.X) * k, cy - (Y - sc.lateral_ref) * k)
 
         X_lo, X_hi = sc.X - x_hitch / k, sc.X + (WIDTH - x_hitch) / k
         if sc.kind == "trailer":
@@ -370,10 +218,10 @@ class Renderer:
             self._text(surf, f"{X0:.0f} m", (x0, TOP_H - 6), 15, _INK, anchor="midbottom")
 
         # obstacle: a cylinder across the path of one wheel
-        wheel, X_obs, r0 = int(round(sc.obstacle[0])), sc.obstacle[1], sc.obstacle[2]
-        if wheel in (0, 1) and r0 > 0:
-            y_w = -sc.b if wheel == 0 else sc.b
-            half = 0.45 * sc.b
+        if sc.obstacle is not None:
+            wheel, X_obs, r0 = sc.obstacle.wheel, sc.obstacle.axis_x, sc.obstacle.radius
+            y_w = -sc.half_track if wheel == 0 else sc.half_track
+            half = 0.45 * sc.half_track
             x0, y0 = P(X_obs - r0, y_w + half)
             x1, y1 = P(X_obs + r0, y_w - half)
             pg.draw.rect(surf, _OBST, pg.Rect(x0, y0, max(x1 - x0, 2), y1 - y0))
@@ -392,7 +240,7 @@ class Renderer:
                 pg.draw.line(surf, colour, P(*a), P(*c), 2)
 
         # towing vehicle
-        A2 = P(sc.A[0], sc.A[1])
+        A2 = P(sc.hitch[0], sc.hitch[1])
         if sc.kind == "trailer":
             x0, y0 = P(sc.X + 0.9, 0.9)
             car = pg.Rect(x0, y0, 4.4 * k, 1.8 * k)
@@ -402,33 +250,34 @@ class Renderer:
             pg.draw.rect(surf, (170, 200, 230), pg.Rect(wx, wy0, 0.5 * k, 1.5 * k))  # windscreen
             pg.draw.line(surf, _INK, P(sc.X, 0.0), P(sc.X + 0.9, 0.0), 3)  # tow bar to the ball
         else:
-            sh = P(sc.X + 0.12, sc.A[1])
+            sh = P(sc.X + 0.12, sc.hitch[1])
             pg.draw.ellipse(surf, (90, 90, 150), pg.Rect(sh[0] - 0.1 * k, sh[1] - 0.24 * k, 0.2 * k, 0.48 * k))
             pg.draw.circle(surf, (230, 190, 150), (sh[0] + 0.02 * k, sh[1]), 0.085 * k)  # head
-            pg.draw.line(surf, (90, 90, 150), A2, P(sc.X + 0.12, sc.A[1] - 0.18), 4)  # arm
+            pg.draw.line(surf, (90, 90, 150), A2, P(sc.X + 0.12, sc.hitch[1] - 0.18), 4)  # arm
 
         # body: projection of the box on the ground
-        corners = [sc.A + sc.R @ c for c in sc.box]
+        corners = [sc.hitch + sc.rotation @ c for c in sc.body_box]
         hull = _hull([P(c[0], c[1]) for c in corners])
         if sc.kind == "trailer":  # drawbar from the hitch to the box front
-            front = [sc.A + sc.R @ np.array([sc.box[:, 0].max(), y, 0.0]) for y in (-0.5 * sc.b, 0.5 * sc.b)]
+            front = [sc.hitch + sc.rotation @ np.array([sc.body_box[:, 0].max(), y, 0.0])
+                     for y in (-0.5 * sc.half_track, 0.5 * sc.half_track)]
             for pt in front:
                 pg.draw.line(surf, _INK, A2, P(pt[0], pt[1]), 3)
         else:  # handle from the hand to the case
-            end = sc.A + sc.R @ np.array([sc.box[:, 0].max(), 0.0, 0.0])
+            end = sc.hitch + sc.rotation @ np.array([sc.body_box[:, 0].max(), 0.0, 0.0])
             pg.draw.line(surf, _INK, A2, P(end[0], end[1]), 3)
         _polygon(pg, surf, _BODY, hull)
         _polygon(pg, surf, _BODY_EDGE, hull, 2)
         # wheels (on top of the body, as seen through it): rectangles along the heading
-        fwd = sc.R[:, 0][:2]
+        fwd = sc.rotation[:, 0][:2]
         fwd = fwd / (np.linalg.norm(fwd) or 1.0)
         side = np.array([-fwd[1], fwd[0]])
         for w in range(2):
-            c = sc.bottoms[w][:2]
+            c = sc.wheel_bottoms[w][:2]
             lx, wy = sc.tyre_radius, max(0.5 * sc.tyre_width, 1.5 / k)
             quad = [c + sx * lx * fwd + sy * wy * side for sx, sy in ((1, 1), (1, -1), (-1, -1), (-1, 1))]
-            _polygon(pg, surf, _TYRE if sc.down[w] else (150, 150, 150), [P(*q) for q in quad])
-        pg.draw.circle(surf, _WARN, P(sc.C[0], sc.C[1]), 3)  # centre of mass
+            _polygon(pg, surf, _TYRE if sc.wheel_down[w] else (150, 150, 150), [P(*q) for q in quad])
+        pg.draw.circle(surf, _WARN, P(sc.centre_of_mass[0], sc.centre_of_mass[1]), 3)  # centre of mass
         if sc.kind == "trailer":
             pg.draw.line(surf, _WARN, P(sc.X, 0.0), A2, 2)  # lateral hitch offset u
         pg.draw.circle(surf, _INK, A2, 3)
@@ -441,7 +290,7 @@ class Renderer:
         pg.draw.line(surf, _GREY, (0, TOP_H), (WIDTH, TOP_H), 1)
 
     # ---------------------------------------------------------------- rear view
-    def _rear_view(self, surf, sc: _Scene):
+    def _rear_view(self, surf, sc: Scene):
         pg = self._pg
         _, _, k = _SCALES[sc.kind]
         top, height = TOP_H + 1, HEIGHT - TOP_H - 1
@@ -449,43 +298,43 @@ class Renderer:
         surf.set_clip(clip)
         surf.fill(_PANEL, clip)
         cx, ground = REAR_W / 2, top + height - 22
-        Yc = sc.yref
+        Yc = sc.lateral_ref
 
         def P(Y, Z):  # looking forward along +X: the vehicle's left (+Y) is on the screen's left
             return _px(cx - (Y - Yc) * k, ground - Z * k)
 
         # road and the obstacle ahead of a wheel (behind the vehicle in this view)
         pg.draw.rect(surf, _ROAD, pg.Rect(0, ground, REAR_W, top + height - ground))
-        wheel, X_obs, r0, rw_obs = int(round(sc.obstacle[0])), sc.obstacle[1], sc.obstacle[2], sc.obstacle[3]
-        if wheel in (0, 1) and r0 > 0:
-            y_w = -sc.b if wheel == 0 else sc.b
-            reach = 2.0 * math.sqrt(max(rw_obs * r0, 0.0))
-            if X_obs + reach >= sc.tops[wheel][0]:  # not yet passed
-                half = 0.45 * sc.b
+        if sc.obstacle is not None:
+            wheel, X_obs, r0 = sc.obstacle.wheel, sc.obstacle.axis_x, sc.obstacle.radius
+            y_w = -sc.half_track if wheel == 0 else sc.half_track
+            if X_obs + sc.obstacle.reach >= sc.wheel_tops[wheel][0]:  # not yet passed
+                half = 0.45 * sc.half_track
                 x0, y0 = P(y_w + half, 2 * r0)
                 x1, _ = P(y_w - half, 0)
                 pg.draw.rect(surf, _OBST, pg.Rect(x0, y0, x1 - x0, ground - y0))
         # the road under each wheel: a raised patch where the wheel is on the obstacle
         for w in range(2):
-            if sc.road_z[w] > 1e-6:
-                Y = sc.bottoms[w][1]
-                x0, y0 = P(Y + 0.6 * sc.tyre_width + 0.02, sc.road_z[w])
+            if sc.road_height[w] > 1e-6:
+                Y = sc.wheel_bottoms[w][1]
+                x0, y0 = P(Y + 0.6 * sc.tyre_width + 0.02, sc.road_height[w])
                 x1, _ = P(Y - 0.6 * sc.tyre_width - 0.02, 0)
                 pg.draw.rect(surf, (200, 95, 10), pg.Rect(x0, y0, x1 - x0, ground - y0 + 1))
 
-        axle = sc.R[1:, 1]  # body y in (Y, Z)
+        axle = sc.rotation[1:, 1]  # body y in (Y, Z)
         axle = axle / (np.linalg.norm(axle) or 1.0)
         up = np.array([-axle[1], axle[0]])
 
         def wheels():  # rectangles perpendicular to the projected axle, standing on their lowest point
             for w in range(2):
-                b2 = sc.bottoms[w][1:]
+                b2 = sc.wheel_bottoms[w][1:]
                 hw = 0.5 * max(sc.tyre_width, 3.0 / k)
-                quad = [b2 + sa * hw * axle + su * 2 * sc.tyre_radius * up for sa, su in ((1, 0), (1, 1), (-1, 1), (-1, 0))]
-                _polygon(pg, surf, _TYRE if sc.down[w] else (120, 120, 120), [P(*q) for q in quad])
+                quad = [b2 + sa * hw * axle + su * 2 * sc.tyre_radius * up
+                        for sa, su in ((1, 0), (1, 1), (-1, 1), (-1, 0))]
+                _polygon(pg, surf, _TYRE if sc.wheel_down[w] else (120, 120, 120), [P(*q) for q in quad])
 
         # body: projection of the box on the Y-Z plane
-        corners = [sc.A + sc.R @ c for c in sc.box]
+        corners = [sc.hitch + sc.rotation @ c for c in sc.body_box]
         hull = _hull([P(c[1], c[2]) for c in corners])
         if sc.kind == "trailer":  # the box hides the tyre tops (wheel arches)
             wheels()
@@ -494,25 +343,25 @@ class Renderer:
         if sc.kind == "suitcase":  # wheels at the case's lower edge, in front of it
             wheels()
         if sc.kind == "trailer":  # chassis between the strut tops, struts down to the wheels
-            pg.draw.line(surf, _INK, P(*sc.tops[0][1:]), P(*sc.tops[1][1:]), 3)
+            pg.draw.line(surf, _INK, P(*sc.wheel_tops[0][1:]), P(*sc.wheel_tops[1][1:]), 3)
             for w in range(2):
-                hub = sc.bottoms[w][1:] + sc.tyre_radius * up
-                pg.draw.line(surf, (70, 70, 70), P(*sc.tops[w][1:]), P(*hub), 3)
+                hub = sc.wheel_bottoms[w][1:] + sc.tyre_radius * up
+                pg.draw.line(surf, (70, 70, 70), P(*sc.wheel_tops[w][1:]), P(*hub), 3)
         else:  # handle up to the hand
-            end = sc.A + sc.R @ np.array([sc.box[:, 0].max(), 0.0, 0.0])
-            pg.draw.line(surf, _INK, P(end[1], end[2]), P(sc.A[1], sc.A[2]), 3)
-            pg.draw.circle(surf, _INK, P(sc.A[1], sc.A[2]), 3)
-        pg.draw.circle(surf, _WARN, P(sc.C[1], sc.C[2]), 3)
+            end = sc.hitch + sc.rotation @ np.array([sc.body_box[:, 0].max(), 0.0, 0.0])
+            pg.draw.line(surf, _INK, P(end[1], end[2]), P(sc.hitch[1], sc.hitch[2]), 3)
+            pg.draw.circle(surf, _INK, P(sc.hitch[1], sc.hitch[2]), 3)
+        pg.draw.circle(surf, _WARN, P(sc.centre_of_mass[1], sc.centre_of_mass[2]), 3)
         # vertical reference through the axle midpoint, to read the roll
-        mid = 0.5 * (sc.tops[0] + sc.tops[1])
-        pg.draw.line(surf, _GREY, P(mid[1], 0.0), P(mid[1], (sc.box[:, 2].max() + 0.2 * sc.b) if sc.kind == "trailer"
-                                                     else sc.A[2]), 1)
+        mid = 0.5 * (sc.wheel_tops[0] + sc.wheel_tops[1])
+        reference_top = sc.body_box[:, 2].max() + 0.2 * sc.half_track if sc.kind == "trailer" else sc.hitch[2]
+        pg.draw.line(surf, _GREY, P(mid[1], 0.0), P(mid[1], reference_top), 1)
 
         # wheel-load bars: left wheel on the left, right wheel on the right
         bar_h = ground - top - 40
         for w, x0 in ((1, 8), (0, REAR_W - 26)):
-            load = max(float(sc.loads[w]), 0.0)  # no "-0.0" from the smoothed force law
-            frac = min(max(load / sc.load_ref, 0.0), 1.0) if sc.load_ref > 0 else 0.0
+            load = max(float(sc.wheel_loads[w]), 0.0)  # no "-0.0" from the smoothed force law
+            frac = min(max(load / sc.static_load, 0.0), 1.0) if sc.static_load > 0 else 0.0
             rect = pg.Rect(x0, top + 24, 18, bar_h)
             pg.draw.rect(surf, (225, 225, 220), rect)
             pg.draw.rect(surf, _OK if 0.05 < frac < 0.95 else _WARN,
@@ -521,34 +370,34 @@ class Renderer:
             ymid = rect.bottom - 0.5 * bar_h  # the static load of one wheel
             pg.draw.line(surf, _INK, (x0 - 3, ymid), (x0 + 21, ymid), 1)
             txt = f"{load / 1000:.1f}" if sc.kind == "trailer" else f"{load:.0f}"
-            self._text(surf, txt, (x0 + 9, rect.bottom + 3), 14, _INK if sc.down[w] else _WARN, anchor="midtop")
+            self._text(surf, txt, (x0 + 9, rect.bottom + 3), 14, _INK if sc.wheel_down[w] else _WARN, anchor="midtop")
             self._text(surf, "L" if w == 1 else "R", (x0 + 9, top + 8), 15, anchor="midtop")
-        self._text(surf, f"rear view   roll {math.degrees(sc.phi):+.1f} deg", (34, top + 5), 16)
+        self._text(surf, f"rear view   roll {math.degrees(sc.roll):+.1f} deg", (34, top + 5), 16)
         unit = "kN" if sc.kind == "trailer" else "N"
         self._text(surf, f"wheel loads [{unit}]", (cx, top + height - 4), 14, _GREY, anchor="midbottom")
         surf.set_clip(None)
         pg.draw.line(surf, _GREY, (REAR_W, TOP_H), (REAR_W, HEIGHT), 1)
 
     # ---------------------------------------------------------------- gauges
-    def _gauges(self, surf, sc: _Scene):
+    def _gauges(self, surf, sc: Scene):
         pg = self._pg
         x0, top = REAR_W + 12, TOP_H + 8
         w = WIDTH - x0 - 12
         y = top
-        self._text(surf, f"speed {sc.v:5.2f} m/s   target {sc.v_des:5.2f}", (x0, y), 17)
+        self._text(surf, f"speed {sc.speed:5.2f} m/s   target {sc.desired_speed:5.2f}", (x0, y), 17)
         y += 18
         bar = pg.Rect(x0, y, w, 14)
         pg.draw.rect(surf, (225, 225, 220), bar)
-        frac = min(max(sc.v / sc.v_max, 0.0), 1.0)
+        frac = min(max(sc.speed / sc.top_speed, 0.0), 1.0)
         pg.draw.rect(surf, _CAR, pg.Rect(x0, y, frac * w, 14))
         pg.draw.rect(surf, _GREY, bar, 1)
-        xd = x0 + min(max(sc.v_des / sc.v_max, 0.0), 1.0) * w
+        xd = x0 + min(max(sc.desired_speed / sc.top_speed, 0.0), 1.0) * w
         pg.draw.line(surf, _WARN, (xd, y - 3), (xd, y + 16), 3)
         self._text(surf, "0", (x0, y + 15), 15, _GREY)
-        self._text(surf, f"{sc.v_max:.4g} m/s", (x0 + w, y + 15), 15, _GREY, anchor="topright")
+        self._text(surf, f"{sc.top_speed:.4g} m/s", (x0 + w, y + 15), 15, _GREY, anchor="topright")
         y += 32
         if sc.damper is None:  # the damper task tows at a constant speed
-            self._text(surf, f"acceleration {sc.accel:+5.2f} m/s^2", (x0, y), 16)
+            self._text(surf, f"acceleration {sc.acceleration:+5.2f} m/s^2", (x0, y), 16)
             y += 22
         else:
             c1, lo, hi = sc.damper
@@ -562,7 +411,7 @@ class Renderer:
             self._text(surf, f"{lo:.0f}", (x0, y + 13), 15, _GREY)
             self._text(surf, f"{hi:.0f}", (x0 + w, y + 13), 15, _GREY, anchor="topright")
             y += 28
-        for line in sc.lines + [self._obstacle_line(sc)]:
+        for line in (*sc.lines, self._obstacle_line(sc)):
             self._text(surf, line, (x0, y), 16)
             y += 18
         ok = sc.status == "ok"
@@ -570,63 +419,11 @@ class Renderer:
                    18 if ok else 24, _OK if ok else _WARN, anchor="bottomleft")
 
     @staticmethod
-    def _obstacle_line(sc: _Scene) -> str:
-        wheel, X_obs, r0 = int(round(sc.obstacle[0])), sc.obstacle[1], sc.obstacle[2]
-        if wheel not in (0, 1) or r0 <= 0:
+    def _obstacle_line(sc: Scene) -> str:
+        if sc.obstacle is None:
             return "no obstacle"
+        wheel, X_obs, r0 = sc.obstacle.wheel, sc.obstacle.axis_x, sc.obstacle.radius
         d0 = f"{200 * r0:.0f} cm" if sc.kind == "trailer" else f"{2000 * r0:.0f} mm"
-        ahead = X_obs - sc.tops[wheel][0]
+        ahead = X_obs - sc.wheel_tops[wheel][0]
         where = f"{ahead:.1f} m ahead" if ahead > 0 else "passed"
         return f"obstacle {d0}, {('right', 'left')[wheel]} wheel, {where}"
-
-
-# ---------------------------------------------------------------- documentation frames
-FIGURES = {  # short name: (env id, reset options, steps, constant action); one frame after the obstacle hit
-    "trailer_speed": ("trailer_gym/TrailerSpeed-v0", {"d0": 0.2, "distance": 3.0, "side": "left"}, 45, 0.0),
-    "trailer_damper": ("trailer_gym/TrailerHitchDamper-v0", {"d0": 0.2, "distance": 3.0, "side": "right"}, 12, -0.5),
-    "suitcase_speed": ("trailer_gym/SuitcaseSpeed-v0", {"d0": 0.012, "distance": 0.5, "side": "left"}, 14, 0.0),
-}
-
-
-def save_figures(directory: str = "docs/figures") -> list[str]:
-    """Render one representative frame per environment to ``directory/render_<short>.png``."""
-    import gymnasium as gym  # the ids are registered: importing trailer_gym (this module's package) did it
-
-    pg = _pygame()
-    os.makedirs(directory, exist_ok=True)
-    paths = []
-    for short, (env_id, options, steps, action) in FIGURES.items():
-        env = gym.make(env_id, render_mode="rgb_array")
-        env.reset(seed=0, options=options)
-        frame = env.render()
-        for _ in range(steps):  # render every step: the wheel trail is built from the rendered frames
-            _, _, terminated, truncated, _ = env.step(np.array([action], dtype=np.float32))
-            frame = env.render()
-            if terminated or truncated:
-                break
-        env.close()
-        path = os.path.join(directory, f"render_{short}.png")
-        pg.image.save(pg.surfarray.make_surface(np.transpose(frame, (1, 0, 2))), path)
-        paths.append(path)
-    return paths
-
-
-def main(argv: list[str] | None = None) -> list[str]:
-    """``python -m trailer_gym.envs.rendering [DIRECTORY]``: redraw the README's rendered frames."""
-    import argparse
-
-    parser = argparse.ArgumentParser(prog="python -m trailer_gym.envs.rendering",
-                                     description="Render one representative frame per environment "
-                                                 "(render_<env>.png; needs the [render] extra).",
-                                     formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    parser.add_argument("directory", nargs="?", default="docs/figures", help="output folder")
-    args = parser.parse_args(argv)
-    os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
-    paths = save_figures(args.directory)
-    for p in paths:
-        print(p)
-    return paths
-
-
-if __name__ == "__main__":
-    main()

@@ -6,11 +6,12 @@ from typing import Any
 
 from gymnasium.vector import AutoresetMode
 
-from trailer_gym.envs.base import VECTOR_ENV_PARAMS, TaskEnv, TaskVectorEnv, build_config, document_config
-from trailer_gym.envs.trailer_task import EPISODE_STEPS, Range, TrailerTask, TrailerTaskConfig
+from trailer_gym.envs.base import TaskEnv, TaskVectorEnv
+from trailer_gym.envs.config import VECTOR_ENV_PARAMS, Range, build_config, document_config
+from trailer_gym.envs.trailer_task import EPISODE_STEPS, TrailerTask, TrailerTaskConfig
 
-_SPEED_DEFAULTS: dict[str, Any] = {"task": "speed"}
-_DAMPER_DEFAULTS: dict[str, Any] = {"task": "damper", "desired_speed": Range(12.0, 26.0), "w_hitch_force": 0.5,
+_SPEED_DEFAULTS: dict[str, Any] = {"control": "speed"}
+_DAMPER_DEFAULTS: dict[str, Any] = {"control": "damper", "desired_speed": Range(12.0, 26.0), "w_hitch_force": 0.5,
                                      "hitch_force_ref": 500.0}
 
 
@@ -22,7 +23,7 @@ _DAMPER_REALISTIC_DEFAULTS = {**_DAMPER_DEFAULTS, **_REALISTIC, "actuator_lag": 
 
 
 def _config(env_id: str, defaults: dict[str, Any], kwargs: dict[str, Any]) -> TrailerTaskConfig:
-    return build_config(TrailerTaskConfig, env_id, defaults, kwargs, fixed={"task"})
+    return build_config(TrailerTaskConfig, env_id, defaults, kwargs, fixed={"control"})
 
 
 class TrailerSpeedEnv(TaskEnv):
@@ -110,7 +111,7 @@ class TrailerSpeedEnv(TaskEnv):
     ## Arguments
 
     `gym.make("trailer_gym/TrailerSpeed-v0", **kwargs)` accepts every field of
-    `TrailerTaskConfig` except `task` (unknown names raise TypeError): `obs_mode` ("full" or
+    `TrailerTaskConfig` except `control` (unknown names raise TypeError): `obs_mode` ("full" or
     "sensors"), `vehicle` (TrailerParams), `load_height`, `desired_speed`, `obstacle_diameter`,
     `obstacle_distance` ((low, high) in SI units), `domain_randomization` (draw mass, geometry,
     suspension, hitch stiffness and tyre from the realistic ranges of docs/model.md; a rigid hitch
@@ -286,12 +287,13 @@ class TrailerHitchDamperRealisticVectorEnv(_TrailerVectorEnv):
     _env_id, _defaults = "TrailerHitchDamperRealistic-v0", _DAMPER_REALISTIC_DEFAULTS
 
 
-document_config(TrailerSpeedEnv, TrailerTaskConfig, _SPEED_DEFAULTS, {"task"})
-document_config(TrailerHitchDamperEnv, TrailerTaskConfig, _DAMPER_DEFAULTS, {"task"})
-document_config(TrailerSpeedVectorEnv, TrailerTaskConfig, _SPEED_DEFAULTS, {"task"}, VECTOR_ENV_PARAMS)
-document_config(TrailerHitchDamperVectorEnv, TrailerTaskConfig, _DAMPER_DEFAULTS, {"task"}, VECTOR_ENV_PARAMS)
-document_config(TrailerSpeedRealisticEnv, TrailerTaskConfig, _SPEED_REALISTIC_DEFAULTS, {"task"})
-document_config(TrailerHitchDamperRealisticEnv, TrailerTaskConfig, _DAMPER_REALISTIC_DEFAULTS, {"task"})
-document_config(TrailerSpeedRealisticVectorEnv, TrailerTaskConfig, _SPEED_REALISTIC_DEFAULTS, {"task"}, VECTOR_ENV_PARAMS)
-document_config(TrailerHitchDamperRealisticVectorEnv, TrailerTaskConfig, _DAMPER_REALISTIC_DEFAULTS, {"task"},
+document_config(TrailerSpeedEnv, TrailerTaskConfig, _SPEED_DEFAULTS, {"control"})
+document_config(TrailerHitchDamperEnv, TrailerTaskConfig, _DAMPER_DEFAULTS, {"control"})
+document_config(TrailerSpeedVectorEnv, TrailerTaskConfig, _SPEED_DEFAULTS, {"control"}, VECTOR_ENV_PARAMS)
+document_config(TrailerHitchDamperVectorEnv, TrailerTaskConfig, _DAMPER_DEFAULTS, {"control"}, VECTOR_ENV_PARAMS)
+document_config(TrailerSpeedRealisticEnv, TrailerTaskConfig, _SPEED_REALISTIC_DEFAULTS, {"control"})
+document_config(TrailerHitchDamperRealisticEnv, TrailerTaskConfig, _DAMPER_REALISTIC_DEFAULTS, {"control"})
+document_config(TrailerSpeedRealisticVectorEnv, TrailerTaskConfig, _SPEED_REALISTIC_DEFAULTS, {"control"},
+                VECTOR_ENV_PARAMS)
+document_config(TrailerHitchDamperRealisticVectorEnv, TrailerTaskConfig, _DAMPER_REALISTIC_DEFAULTS, {"control"},
                 VECTOR_ENV_PARAMS)

@@ -6,7 +6,6 @@ classes in ``trailer_gym.envs.trailer`` are thin shells over these.
 
 from __future__ import annotations
 
-import dataclasses
 import enum
 import math
 from dataclasses import dataclass, field
@@ -16,12 +15,15 @@ import numba
 import numpy as np
 
 from trailer_gym.common.validation import boolean, integer, one_of, real
+from trailer_gym.envs.config import OBS_BOUND, Range, range_field
+from trailer_gym.envs.scene import Scene, trailer_scene
 from trailer_gym.envs.sensors import ActuatorLag, SensorNoise
 from trailer_gym.trailer.analysis import rk4_stable_dt
 from trailer_gym.trailer import kernel as core
 from trailer_gym.trailer.road import NO_OBSTACLE, Obstacle
-from trailer_gym.trailer.params import TrailerParams
+from trailer_gym.trailer.params import PARAM_NAMES, TrailerParams
 from trailer_gym.trailer.simulation import initial_state, resolved_speed
+from trailer_gym.trailer.vehicles import random_vehicle
 
 REWARD_TERMS = ("progress", "roll", "yaw_rate", "hitch", "load_transfer", "hitch_force", "effort", "termination")
 T = enum.IntEnum("RewardTerm", REWARD_TERMS, start=0)  # column of each term in the kernel's terms array
@@ -35,40 +37,18 @@ TASK_CONSTANTS = ("speed_task", "max_accel", "max_brake", "control_dt", "min_spe
 C = enum.IntEnum("TaskConstant", TASK_CONSTANTS, start=0)
 PENALTY_CAP = 25.0  # each quadratic penalty saturates at 25 reference units squared (5 x its reference value)
 CAUSES = ("",) + core.STATUS_NAMES[1:]  # termination causes by kernel status
-_REWARD_KEYS = tuple(f"reward_{t}" for t in REWARD_TERMS)
 EPISODE_STEPS = 800  # 40 s at the default 20 Hz (the registered time limit)
-OBS_BOUND = 100.0  # observation bound in scaled units (documented; observations are clipped to it)
-
-
-@dataclass(frozen=True)
-class Range:
-    """A uniform distribution [low, high] (low == high: fixed)."""
-
-    low: float
-    high: float
-
-    def __post_init__(self):
-        low = real("Range.low", self.low)
-        real("Range.high", self.high, low, unit="(>= low)")
-
-    def sample(self, rng: np.random.Generator) -> float:
-        return float(self.low if self.low == self.high else rng.uniform(self.low, self.high))
-
-
-def range_field(low, high):
-    """A dataclass field defaulting to a fresh Range(low, high) (the task configs' drawn quantities)."""
-    return field(default_factory=lambda: Range(low, high))
 
 
 @dataclass(frozen=True)
 class TrailerTaskConfig:
     """Scenario, control and reward of a trailer task (all SI units; defaults documented in the env).
 
-    ``task`` is "speed" (the action is the towing acceleration) or "damper" (the action is the
+    ``control`` is "speed" (the action is the towing acceleration) or "damper" (the action is the
     lateral hitch damping c1 at constant speed).
     """
 
-    task: str = "speed"  # "speed" or "damper" (fixed by the env id)
+    control: str = "speed"  # "speed" or "damper" (fixed by the env id)
     obs_mode: str = "full"  # "full" state or "sensors"
     vehicle: TrailerParams = field(default_factory=TrailerParams)  # the trailer (paper Fig. 5 + calibrated inertias)
     load_height: Range = range_field(0.95, 1.15)  # f [m] drawn per episode: how badly the trailer is loaded
@@ -105,7 +85,7 @@ class TrailerTaskConfig:
     actuator_lag: float = 0.0  # [s] first-order time constant of the actuator (0: instant; realistic ids: see env)
 
     def __post_init__(self):
-        one_of("task", self.task, ("speed", "damper"))
+        one_of("control", self.control, ("speed", "damper"))
         one_of("obs_mode", self.obs_mode, ("full", "sensors"))
         if not isinstance(self.vehicle, TrailerParams):
             raise TypeError(f"vehicle must be a TrailerParams, got {type(self.vehicle).__name__}")
@@ -131,7 +111,7 @@ class TrailerTaskConfig:
                              f"(0: no obstacle), got {self.obstacle_diameter}")
         if self.load_height.low <= -self.vehicle.h:
             raise ValueError(f"load_height must stay above -h = {-self.vehicle.h} m, got {self.load_height}")
-        lowest = self.min_speed if self.task == "speed" else self.desired_speed.low
+        lowest = self.min_speed if self.control == "speed" else self.desired_speed.low
         limit = rk4_stable_dt(self.vehicle, lowest)
         if self.substep_dt > limit:
             raise ValueError(f"control_dt / substeps = {self.control_dt} / {self.substeps} = {self.substep_dt:.4g} s "
@@ -141,7 +121,7 @@ class TrailerTaskConfig:
 
     def reward_bounds(self) -> dict[str, tuple[float, float]]:
         """Per-step bounds of each reward term and of the total (the env spec's Rewards table)."""
-        speed = self.task == "speed"
+        speed = self.control == "speed"
         cap = PENALTY_CAP
         progress = (0.0, self.w_progress * (1.0 + self.speed_margin / self.min_speed)) if speed else (0.0, 0.0)
         effort = -self.w_effort * max(1.0, (self.max_accel / self.max_brake) ** 2) if speed else 0.0
@@ -157,33 +137,14 @@ class TrailerTaskConfig:
     def substep_dt(self) -> float:
         return self.control_dt / self.substeps
 
-    @classmethod
-    def field_names(cls) -> set[str]:
-        return {f.name for f in dataclasses.fields(cls)}
 
-
+C1 = PARAM_NAMES.index("c1")  # column of the damper setting c1 in the kernel's parameter rows
 PERTURBATION_NAMES = ("psi", "theta", "phi", "u", "psi_d", "theta_d", "phi_d", "u_d")  # initial_state's keywords
 # a start beyond these is outside the model's meaning (the failure limits and the hitch travel)
 PERTURBATION_LIMITS = dict(psi=math.pi / 2, theta=math.pi / 3, phi=math.pi / 3, u=1.0, psi_d=10.0, theta_d=10.0,
                            phi_d=10.0, u_d=10.0)
 PERTURBATION_UNITS = dict(psi="rad", theta="rad", phi="rad", u="m", psi_d="rad/s", theta_d="rad/s", phi_d="rad/s",
                           u_d="m/s")
-
-
-def randomized_vehicle(base: TrailerParams, rng: np.random.Generator) -> TrailerParams:
-    """A vehicle drawn from the realistic ranges of docs/model.md#realistic-parameter-ranges (uniform,
-    k1 log-uniform); a rigid hitch (k1 = inf) in ``base`` stays rigid (the draws are the same)."""
-    m = rng.uniform(500.0, 3500.0)
-    l = rng.uniform(2.5, 5.0)
-    hitch_share = rng.uniform(0.04, 0.12)
-    L, W, H = rng.uniform(2.0, 5.5), rng.uniform(1.5, 2.3), rng.uniform(1.0, 2.0)  # load box
-    b, h, k, c = rng.uniform(0.7, 1.0), rng.uniform(0.3, 0.6), rng.uniform(2e4, 1e5), rng.uniform(1e3, 6e3)
-    k1 = float(np.exp(rng.uniform(np.log(5e3), np.log(1e5))))
-    return base.replace(
-        m=m, l=l, e=hitch_share * l, b=b, h=h, k=k, c=c, k1=base.k1 if base.rigid_hitch else k1,
-        B=rng.uniform(6.0, 20.0) / (base.C * base.D),
-        theta_x=m * (W**2 + H**2) / 12, theta_y=m * (L**2 + H**2) / 12, theta_z=m * (L**2 + W**2) / 12,
-    )
 
 
 @numba.njit(cache=True)
@@ -240,6 +201,7 @@ class TrailerTask:
 
     def __init__(self, config: TrailerTaskConfig, n: int):
         self.config, self.n = config, n
+        self.vehicles = [config.vehicle] * n  # each member's episode vehicle (params rows: its kernel form)
         self.x = np.tile(initial_state(config.desired_speed.low), (n, 1))
         self.params = np.tile(config.vehicle.to_array(), (n, 1))
         self.obstacles = np.tile(Obstacle(config.obstacle_diameter.low).to_array(config.vehicle.l), (n, 1))
@@ -259,7 +221,7 @@ class TrailerTask:
         self._obs_scale = np.array([self.SCALES[name] for name in self.obs_names])
         self._obs = np.empty((n, len(self.obs_names)), dtype=np.float32)
         self._noise = SensorNoise([config.sensor_noise * SENSOR_NOISE[k] / self.SCALES[k] for k in self.obs_names], n)
-        self._lag = ActuatorLag(config.actuator_lag, config.control_dt, n, 0.0 if config.task == "speed" else config.c1_min)
+        self._lag = ActuatorLag(config.actuator_lag, config.control_dt, n, 0.0 if config.control == "speed" else config.c1_min)
         self._k = self._constants()
         self._terms = np.zeros((n, len(REWARD_TERMS)))
         self._out = np.zeros((n, len(OUT_COLUMNS)))
@@ -279,7 +241,7 @@ class TrailerTask:
     @property
     def obs_names(self) -> tuple[str, ...]:
         names = self.OBS_FULL if self.config.obs_mode == "full" else self.OBS_SENSORS
-        if self.config.task == "damper":  # the damper's own setting is its state (lagged or not)
+        if self.config.control == "damper":  # the damper's own setting is its state (lagged or not)
             return names
         # a lagged drive: its applied acceleration (an accelerometer) is part of the state
         return names[:-1] + (("accel",) if self.config.actuator_lag > 0 else ())
@@ -295,7 +257,12 @@ class TrailerTask:
         return self._noise.add(self._obs, OBS_BOUND).copy()
 
     # ------------------------------------------------------------------ episodes
-    def reset_member(self, i: int, rng: np.random.Generator, options: dict | None) -> None:
+    def reset_members(self, members, rngs, options) -> None:
+        """Draw a new episode for each member ``members[k]`` from ``rngs[k]``, fixed by ``options[k]``."""
+        for i, rng, opts in zip(members, rngs, options):
+            self._draw_episode(i, rng, opts)
+
+    def _draw_episode(self, i: int, rng: np.random.Generator, options: dict | None) -> None:
         cfg = self.config
         opts = dict(options or {})
         unknown = set(opts) - {"v0", "v_des", "d0", "side", "distance", "load_height", "vehicle", "perturbation"}
@@ -303,7 +270,7 @@ class TrailerTask:
             raise ValueError(f"unknown reset option(s) {sorted(unknown)}; allowed: v0, v_des, d0, side, distance, "
                              "load_height, vehicle, perturbation")
         # draw everything in a fixed order so that options do not shift the random stream
-        vehicle = randomized_vehicle(cfg.vehicle, rng) if cfg.domain_randomization else cfg.vehicle
+        vehicle = random_vehicle(rng, cfg.vehicle) if cfg.domain_randomization else cfg.vehicle
         f = cfg.load_height.sample(rng)
         v_des = cfg.desired_speed.sample(rng)
         d0 = cfg.obstacle_diameter.sample(rng)
@@ -331,8 +298,9 @@ class TrailerTask:
         if vehicle.rigid_hitch:
             self.x[i, 3] = self.x[i, 7] = 0.0
         self.params[i] = vehicle.to_array()
-        if cfg.task == "damper":
-            self.params[i, 9] = cfg.c1_min
+        self.vehicles[i] = vehicle
+        if cfg.control == "damper":
+            self.params[i, C1] = cfg.c1_min
         self.obstacles[i] = obstacle.to_array(vehicle.l) if obstacle else NO_OBSTACLE
         self.v_des[i] = v_des
         self.v_resolved[i] = resolved_speed(vehicle, cfg.substep_dt)
@@ -342,31 +310,25 @@ class TrailerTask:
         self.a_lat[i] = 0.0
         self.episode[i] = {"v0": v0, "v_des": v_des, "d0": d0, "side": side, "distance": distance, "load_height": vehicle.f}
         self._d0[i] = d0
+        self._terms[i], self._out[i], self._failed[i] = 0.0, 0.0, False  # infos(): the reset info
         self._lag.reset(i)
         self._noise.reset(i, rng)  # after the episode's draws: noise never shifts them
-
-    def member_info(self, i: int) -> dict:
-        info = {f"reward_{t}": 0.0 for t in REWARD_TERMS}
-        info.update(termination_cause="", speed=float(self.x[i, 9]), v_des=float(self.v_des[i]),
-                    obstacle_d0=float(self.episode[i].get("d0", 0.0)), load_transfer=0.0,
-                    hitch_force=0.0, c1=float(self.params[i, 9]), acceleration=0.0)
-        return info
 
     # ------------------------------------------------------------------ dynamics
     def _constants(self) -> np.ndarray:
         cfg = self.config
-        derived = {"speed_task": 1.0 if cfg.task == "speed" else 0.0, "substep_dt": cfg.substep_dt,
+        derived = {"speed_task": 1.0 if cfg.control == "speed" else 0.0, "substep_dt": cfg.substep_dt,
                    "substeps": float(cfg.substeps)}
         return np.array([derived[name] if name in derived else getattr(cfg, name) for name in TASK_CONSTANTS])
 
     def step(self, actions: np.ndarray, active: np.ndarray):
         cfg = self.config
         act = actions[:, 0]
-        if cfg.task == "damper":  # the action sets the damper of eq. (6)'s hitch force
+        if cfg.control == "damper":  # the action sets the damper of eq. (6)'s hitch force
             c1 = cfg.c1_min + 0.5 * (act + 1.0) * (cfg.c1_max - cfg.c1_min)
             if self._lag.active:
                 c1 = self._lag.apply(c1, active)
-            self.params[:, 9] = np.where(active, c1, self.params[:, 9])
+            self.params[:, C1] = np.where(active, c1, self.params[:, C1])
         elif self._lag.active:  # lag the commanded acceleration, then map it back to the kernel's action scale
             a = self._lag.apply(np.where(act >= 0, act * cfg.max_accel, act * cfg.max_brake), active)
             act = np.where(a >= 0, a / cfg.max_accel, a / cfg.max_brake)
@@ -382,27 +344,29 @@ class TrailerTask:
         failed = self._out[:, O.failed] > 0
         self._failed = failed
         self._noise.draw(active)
-        return self._reward.copy(), failed
+        return self._reward.copy(), failed.copy()
 
-    def step_infos(self) -> dict[str, np.ndarray]:
-        """Per-member info of the last step, as arrays (the vector env's format)."""
+    def infos(self) -> dict[str, np.ndarray]:
+        """The info of every member's latest reset or step, as (n,) arrays."""
         causes = np.full(self.n, "", dtype=object)
         if self._failed.any():
             causes[self._failed] = [CAUSES[s] for s in self.status[self._failed]]
         infos = {f"reward_{key}": self._terms[:, i].copy() for i, key in enumerate(REWARD_TERMS)}
         infos.update(termination_cause=causes, speed=self.x[:, 9].copy(), v_des=self.v_des.copy(),
                      obstacle_d0=self._d0.copy(), load_transfer=self._out[:, O.load_transfer].copy(),
-                     hitch_force=self._out[:, O.hitch_force].copy(), c1=self.params[:, 9].copy(), acceleration=self.accel.copy())
+                     hitch_force=self._out[:, O.hitch_force].copy(), c1=self.params[:, C1].copy(), acceleration=self.accel.copy())
         return infos
 
-    def step_info(self, i: int) -> dict:
-        """Member i's info of the last step, as Python scalars (the single env's format)."""
-        terms = self._terms[i].tolist()
-        info = {name: terms[t] for t, name in enumerate(_REWARD_KEYS)}
-        info.update(termination_cause=CAUSES[self.status[i]] if self._failed[i] else "", speed=float(self.x[i, 9]),
-                    v_des=float(self.v_des[i]), obstacle_d0=float(self._d0[i]), load_transfer=float(self._out[i, O.load_transfer]),
-                    hitch_force=float(self._out[i, O.hitch_force]), c1=float(self.params[i, 9]), acceleration=float(self.accel[i]))
-        return info
+    def scene(self, i: int) -> Scene:
+        """Member i as a frame shows it (``trailer_gym.envs.scene``)."""
+        cfg = self.config
+        damper = cfg.control == "damper"
+        return trailer_scene(
+            self.vehicles[i], self.x[i], self.loads[i], self.obstacles[i],
+            title="TrailerHitchDamper" if damper else "TrailerSpeed", tyre_radius=cfg.tyre_radius,
+            desired_speed=self.v_des[i], top_speed=max(cfg.desired_speed.high, self.v_des[i]) + cfg.speed_margin,
+            acceleration=self.accel[i], status=core.STATUS_NAMES[int(self.status[i])],
+            damper=(float(self.params[i, C1]), float(cfg.c1_min), float(cfg.c1_max)) if damper else None)
 
 
 def _task_step_body(x, params, obstacles, v_des, v_resolved, act, active, k, accel, loads, a_lat, status, steps, terms,
