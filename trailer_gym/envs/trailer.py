@@ -17,9 +17,10 @@ _DAMPER_DEFAULTS: dict[str, Any] = {"control": "damper", "desired_speed": Range(
 
 # What a deployed controller faces (docs/model.md#realistic-variants): a vehicle it does not know,
 # drawn per episode; sensors only, with noise; a lagged actuator.
-_REALISTIC = {"obs_mode": "sensors", "domain_randomization": True, "sensor_noise": 1.0}
+_REALISTIC = {"obs_mode": "sensors", "domain_randomization": True, "roadworthy": True, "sensor_noise": 1.0}
 _SPEED_REALISTIC_DEFAULTS = {**_SPEED_DEFAULTS, **_REALISTIC, "actuator_lag": 0.15}  # brake-pressure build-up
-_DAMPER_REALISTIC_DEFAULTS = {**_DAMPER_DEFAULTS, **_REALISTIC, "actuator_lag": 0.03}  # a semi-active damper's response
+# the lag: a semi-active damper's response; the stroke sensor: the damper's own
+_DAMPER_REALISTIC_DEFAULTS = {**_DAMPER_DEFAULTS, **_REALISTIC, "actuator_lag": 0.03, "stroke_sensor": True}
 
 
 def _config(env_id: str, defaults: dict[str, Any], kwargs: dict[str, Any]) -> TrailerTaskConfig:
@@ -194,8 +195,10 @@ REALISTIC_DOC = """
     `{base}` as a deployed controller would face it: every episode draws a new vehicle, unknown to
     the controller, from the realistic ranges of docs/model.md#realistic-parameter-ranges (mass
     500-3500 kg, towing length, hitch offset e, load box and so the inertias, track, strut height,
-    suspension, hitch stiffness, tyre cornering stiffness; the load height f as in `{base}`); the
-    controller sees the sensor observations only (`obs_mode="sensors"`) with white noise
+    suspension, hitch stiffness, tyre cornering stiffness; the load height f as in `{base}`), redrawn
+    where the combination would snake even at the lowest towing speed of 5 m/s (`roadworthy`: about
+    half of the raw draws do, mostly heavy trailers on a soft hitch, and no speed law could then
+    help); the controller sees the sensor observations only (`obs_mode="sensors"`) with white noise
     (`sensor_noise=1`: the standard deviations of `SENSOR_NOISE`, e.g. 0.002 rad/s on the rates,
     0.05 m/s^2 on the accelerations, 0.003 rad on the hitch angle, 0.05 m/s on the speed); and its
     actuator responds with a first-order lag of {lag_text}.
@@ -240,9 +243,10 @@ class TrailerSpeedRealisticEnv(TaskEnv):
 class TrailerHitchDamperRealisticEnv(TaskEnv):
     __doc__ = REALISTIC_DOC.format(
         base="TrailerHitchDamper-v0", lag_text="tau = 0.03 s (a semi-active damper's response time)",
-        obs_text="`Box(-100, 100, (7,), float32)`: the sensor entries of `TrailerHitchDamper-v0` (yaw rate, roll "
-                 "rate, lateral acceleration, hitch angle, speed, desired speed, the applied damper setting), "
-                 "with noise on the measured ones.")
+        obs_text="`Box(-100, 100, (9,), float32)`: the sensor entries of `TrailerHitchDamper-v0` (yaw rate, roll "
+                 "rate, lateral acceleration, hitch angle, speed, desired speed), the damper's own stroke sensor "
+                 "(`stroke_sensor`: the hitch displacement u, scale 0.05 m, and its rate u_d, 0.25 m/s) and the "
+                 "applied damper setting, with noise on the measured ones.")
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 20}
 
     def __init__(self, render_mode: str | None = None, **kwargs):

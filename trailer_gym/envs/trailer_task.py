@@ -18,7 +18,7 @@ from trailer_gym.common.validation import boolean, integer, one_of, real
 from trailer_gym.envs.config import OBS_BOUND, Range, range_field
 from trailer_gym.envs.scene import Scene, trailer_scene
 from trailer_gym.envs.sensors import ActuatorLag, SensorNoise
-from trailer_gym.trailer.analysis import rk4_stable_dt
+from trailer_gym.trailer.analysis import rightmost_root, rk4_stable_dt
 from trailer_gym.trailer import kernel as core
 from trailer_gym.trailer.road import NO_OBSTACLE, Obstacle
 from trailer_gym.trailer.params import PARAM_NAMES, TrailerParams
@@ -37,6 +37,7 @@ TASK_CONSTANTS = ("speed_task", "max_accel", "max_brake", "control_dt", "min_spe
 C = enum.IntEnum("TaskConstant", TASK_CONSTANTS, start=0)
 PENALTY_CAP = 25.0  # each quadratic penalty saturates at 25 reference units squared (5 x its reference value)
 CAUSES = ("",) + core.STATUS_NAMES[1:]  # termination causes by kernel status
+MAX_REDRAWS = 1000  # roadworthy vehicle draws before giving up (about half the realistic draws pass)
 EPISODE_STEPS = 800  # 40 s at the default 20 Hz (the registered time limit)
 
 
@@ -50,9 +51,11 @@ class TrailerTaskConfig:
 
     control: str = "speed"  # "speed" or "damper" (fixed by the env id)
     obs_mode: str = "full"  # "full" state or "sensors"
+    stroke_sensor: bool = False  # damper, sensors mode: also observe the damper's stroke u and rate u_d (its own sensor)
     vehicle: TrailerParams = field(default_factory=TrailerParams)  # the trailer (paper Fig. 5 + calibrated inertias)
     load_height: Range = range_field(0.95, 1.15)  # f [m] drawn per episode: how badly the trailer is loaded
     domain_randomization: bool = False  # also draw m, l, b, e, h, k, c, k1, B C D (docs/model.md#realistic-parameter-ranges)
+    roadworthy: bool = False  # with domain_randomization: redraw a combination that snakes even at min_speed (docs/model.md#realistic-variants)
     desired_speed: Range = range_field(15.0, 27.0)  # [m/s]; the damper task tows at this speed
     obstacle_diameter: Range = range_field(0.05, 0.25)  # [m] d0 of the cylinder under one wheel
     obstacle_distance: Range = range_field(5.0, 20.0)  # [m] travelled by the wheel before the hit
@@ -87,9 +90,11 @@ class TrailerTaskConfig:
     def __post_init__(self):
         one_of("control", self.control, ("speed", "damper"))
         one_of("obs_mode", self.obs_mode, ("full", "sensors"))
+        boolean("stroke_sensor", self.stroke_sensor)
         if not isinstance(self.vehicle, TrailerParams):
             raise TypeError(f"vehicle must be a TrailerParams, got {type(self.vehicle).__name__}")
         boolean("domain_randomization", self.domain_randomization)
+        boolean("roadworthy", self.roadworthy)
         for name in ("load_height", "desired_speed", "obstacle_diameter", "obstacle_distance"):
             if not isinstance(getattr(self, name), Range):
                 raise TypeError(f"{name} must be a Range(low, high), got {getattr(self, name)!r}")
@@ -242,7 +247,8 @@ class TrailerTask:
     def obs_names(self) -> tuple[str, ...]:
         names = self.OBS_FULL if self.config.obs_mode == "full" else self.OBS_SENSORS
         if self.config.control == "damper":  # the damper's own setting is its state (lagged or not)
-            return names
+            stroke = ("u", "u_d") if self.config.stroke_sensor and self.config.obs_mode == "sensors" else ()
+            return names[:-1] + stroke + names[-1:]
         # a lagged drive: its applied acceleration (an accelerometer) is part of the state
         return names[:-1] + (("accel",) if self.config.actuator_lag > 0 else ())
 
@@ -272,6 +278,14 @@ class TrailerTask:
         # draw everything in a fixed order so that options do not shift the random stream
         vehicle = random_vehicle(rng, cfg.vehicle) if cfg.domain_randomization else cfg.vehicle
         f = cfg.load_height.sample(rng)
+        for _ in range(MAX_REDRAWS if cfg.roadworthy and cfg.domain_randomization else 0):
+            if rightmost_root(vehicle.replace(f=f), cfg.min_speed).real < 0:
+                break
+            vehicle, f = random_vehicle(rng, cfg.vehicle), cfg.load_height.sample(rng)  # not roadworthy: redraw
+        else:
+            if cfg.roadworthy and cfg.domain_randomization:
+                raise RuntimeError(f"roadworthy: no vehicle of {MAX_REDRAWS} draws is stable at min_speed = "
+                                   f"{cfg.min_speed} m/s; widen the ranges or raise min_speed")
         v_des = cfg.desired_speed.sample(rng)
         d0 = cfg.obstacle_diameter.sample(rng)
         side = "left" if rng.random() < 0.5 else "right"
