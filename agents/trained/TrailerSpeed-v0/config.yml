@@ -1,6 +1,6 @@
 env_id: trailer_gym/TrailerSpeed-v0
 algo: ppo
-seed: 0
+seed: 7
 vec: native
 n_timesteps: 200000
 n_envs: 8
