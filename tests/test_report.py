@@ -61,7 +61,15 @@ def test_report_command_writes_tables_and_figures(tmp_path):
     failed[:7] = True
     _write(tmp_path / "res", env, "brake", 0, base, failed)
     _write(tmp_path / "res", env, "lqr_oracle", 0, base + 80, kind="oracle")
-    text = report.main(["--results", str(tmp_path / "res"), "--out", str(tmp_path / "out"), "--reps", "200", "--poi-reps", "20"])
+    readme = tmp_path / "README.md"
+    readme.write_text(f"# intro\n{report.README_BEGIN}\nold tables\n{report.README_END}\n# after\n")
+    text = report.main(["--results", str(tmp_path / "res"), "--out", str(tmp_path / "out"), "--reps", "200",
+                        "--poi-reps", "20", "--readme", str(readme)])
+    block = readme.read_text()
+    assert "old tables" not in block and block.startswith("# intro") and block.endswith("# after\n")
+    assert "| ppo | brake | 1.000" in block and f"](out/{env}_iqm.png)" in block  # figures relative to the README
+    # the agent wins on return but fails 0 % where brake fails 7 %: it beats every baseline
+    assert "**ppo: beats every baseline**" in text
     out = tmp_path / "out"
     for name in ("README.md", f"{env}.md", f"{env}.csv", f"{env}_iqm.png", f"{env}_profile.png"):
         assert (out / name).exists() and (out / name).stat().st_size > 0, name

@@ -7,7 +7,7 @@ kwargs, controller spec, kind, what it knows, the episode seeds). ``--collect`` 
 
     python -m trailer_gym.rl.report --collect --env TrailerSpeed-v0 --model none brake sway_control
     python -m trailer_gym.rl.report --collect --env TrailerSpeed-v0 --model ppo=runs/RUN --run-seed 3
-    python -m trailer_gym.rl.report [--results agents/results] [--out docs/results]
+    python -m trailer_gym.rl.report [--results agents/results] [--out docs/results] [--readme README.md]
 
 The report, per env: IQM of the return with its 95 % stratified-bootstrap interval
 (``rliable.library.get_interval_estimates``), the failure rate over all run x episode pairs with
@@ -36,6 +36,8 @@ import yaml
 
 from trailer_gym.rl import protocol
 
+GOAL_POI = 0.9  # an agent "beats" a baseline with P(improvement) of at least this (and no more failures)
+README_BEGIN, README_END = "<!-- results:begin (python -m trailer_gym.rl.report) -->", "<!-- results:end -->"
 METRICS = ("peak_roll_deg", "peak_yaw_deg", "peak_ltr", "settling_time_s", "mean_speed", "effort")
 COLUMNS = ("seed", "return", "failed", "cause") + METRICS
 PREFIX = "trailer_gym/"
@@ -224,6 +226,15 @@ def report_env(env: str, controllers: dict[str, list[dict]], out: Path, reps: in
         lines += ["", "| agent | over baseline | P(agent > baseline) [95 % CI] |", "|---|---|---|"]
         for (a, b), (p, lo, hi) in poi.items():
             lines.append(f"| {a} | {b} | {p:.3f} [{lo:.3f}, {hi:.3f}] |")
+    for a in agents:
+        if fair:
+            worst = min(fair, key=lambda b: poi[(a, b)][0])
+            safest = min(fair, key=lambda b: rows[b]["failure_rate"])
+            won = poi[(a, worst)][0] >= GOAL_POI and rows[a]["failure_rate"] <= rows[safest]["failure_rate"]
+            lines += ["", f"**{a}: {'beats' if won else 'does not beat'} every baseline** (goal: P(improvement) >= "
+                          f"{GOAL_POI} over each, failure rate no higher than the safest's): lowest P = "
+                          f"{poi[(a, worst)][0]:.3f} (over {worst}); failures {100 * rows[a]['failure_rate']:.3g} % "
+                          f"against {100 * rows[safest]['failure_rate']:.3g} % ({safest})."]
     lines += ["", "IQM over runs x episodes with rliable's stratified bootstrap (runs within episodes, and "
               "episodes); failure rate pooled over runs x episodes with the Wilson score interval; "
               "probability of improvement per episode (Mann-Whitney over runs), averaged over episodes. "
@@ -263,17 +274,35 @@ def report_env(env: str, controllers: dict[str, list[dict]], out: Path, reps: in
 
 
 def report(results: str | Path = "agents/results", out: str | Path = "docs/results", reps: int = 2_000,
-           poi_reps: int = 200) -> str:
-    """Aggregate every env under ``results``; writes ``<out>/<env>.md/.csv/_iqm.png/_profile.png`` and
-    ``<out>/README.md`` (all envs); returns the markdown."""
+           poi_reps: int = 200, readme: str | Path | None = None) -> str:
+    """Aggregate every env under ``results``; writes ``<out>/<env>.md/.csv/_iqm.png/_profile.png``,
+    ``<out>/README.md`` (all envs) and, given ``readme``, that file's results block; returns the markdown."""
     for label, value in (("reps", reps), ("poi_reps", poi_reps)):
         if not (isinstance(value, int) and value >= 10):
             raise ValueError(f"{label} must be an integer >= 10, got {value!r}")
     out = Path(out)
-    texts = [report_env(env, ctls, out, reps, poi_reps)["text"] for env, ctls in load_results(results).items()]
-    text = "\n".join(texts)
+    texts = {env: report_env(env, ctls, out, reps, poi_reps)["text"] for env, ctls in load_results(results).items()}
+    text = "\n".join(texts.values())
     (out / "README.md").write_text("# Benchmark results (python -m trailer_gym.rl.report)\n\n" + text)
+    if readme is not None:
+        update_readme(readme, texts, out)
     return text
+
+
+def update_readme(readme: str | Path, texts: dict[str, str], out: str | Path) -> None:
+    """Replace the results block of ``readme`` (between README_BEGIN and README_END) by each env's
+    table and figures (figure paths relative to the README)."""
+    readme = Path(readme)
+    old = readme.read_text()
+    if README_BEGIN not in old or README_END not in old:
+        raise ValueError(f"{readme} has no results block: add the lines {README_BEGIN} and {README_END}")
+    figures = Path(out).resolve()
+    if figures.is_relative_to(readme.resolve().parent):
+        figures = figures.relative_to(readme.resolve().parent)
+    blocks = [f"{text.rstrip()}\n\n![IQM intervals, {env}]({figures / (env + '_iqm.png')}) "
+              f"![performance profiles, {env}]({figures / (env + '_profile.png')})\n" for env, text in texts.items()]
+    head, rest = old.split(README_BEGIN, 1)
+    readme.write_text(head + README_BEGIN + "\n\n" + "\n".join(blocks) + "\n" + README_END + rest.split(README_END, 1)[1])
 
 
 def main(argv: list[str] | None = None) -> str:
@@ -284,6 +313,8 @@ def main(argv: list[str] | None = None) -> str:
     p.add_argument("--reps", type=int, default=2_000, help="bootstrap resamples of the IQM and the profiles (>= 10)")
     p.add_argument("--poi-reps", type=int, default=200,
                    help="bootstrap resamples of each probability of improvement (>= 10; ~40 ms each on 100 episodes)")
+    p.add_argument("--readme", default=None,
+                   help="also rewrite this README's results block (between its results:begin/end markers)")
     p.add_argument("--collect", action="store_true", help="evaluate --model on the test block and write summaries")
     p.add_argument("--env", default=None, help="(--collect) env id")
     p.add_argument("--model", nargs="*", default=[], help="(--collect) baseline names or LABEL=run folders")
@@ -304,7 +335,7 @@ def main(argv: list[str] | None = None) -> str:
         print(text)
         return text
     try:
-        text = report(args.results, args.out, args.reps, args.poi_reps)
+        text = report(args.results, args.out, args.reps, args.poi_reps, args.readme)
     except (FileNotFoundError, ValueError) as exc:
         p.exit(2, f"python -m trailer_gym.rl.report: error: {exc}\n")
     print(text)
