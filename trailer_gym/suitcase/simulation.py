@@ -151,7 +151,7 @@ def max_step(params: SuitcaseParams) -> float:
     double root, for the defaults; the free rocking is ~6 1/s). RK4 is stable for |s| dt <= 2.78, but
     the mode is then barely damped; at |s| dt <= 0.5 its per-step amplification is within 3e-4 of the
     exact exp(s dt), so the limit is 0.5 / max|s| (25 ms for the defaults). Measured with
-    bench/fuzz_suitcase.py (bang-bang walkers over random obstacles): no fuzzed SuitcaseSpeed episode
+    bench/fuzz_envs.py --ids SuitcaseSpeed-v0 --wheels (bang-bang walkers over random obstacles): no fuzzed SuitcaseSpeed episode
     diverges at 25 ms steps; at 50 ms some do, at 100 ms (control_dt = 1.0 with 10 sub-steps) 14 of 32.
     """
     kp, kd = params.baumgarte_p, params.baumgarte_d
