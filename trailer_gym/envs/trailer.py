@@ -27,6 +27,14 @@ def _config(env_id: str, defaults: dict[str, Any], kwargs: dict[str, Any]) -> Tr
     return build_config(TrailerTaskConfig, env_id, defaults, kwargs, fixed={"control"})
 
 
+def _damper_config(env_id: str, defaults: dict[str, Any], kwargs: dict[str, Any]) -> TrailerTaskConfig:
+    """``_config`` of a single damper env, which refuses a rigid hitch (there is no damper to set)."""
+    config = _config(env_id, defaults, kwargs)
+    if config.vehicle.rigid_hitch:
+        raise ValueError(f"{env_id} needs a compliant hitch (vehicle.k1 finite)")
+    return config
+
+
 class TrailerSpeedEnv(TaskEnv):
     """
     ## Description
@@ -183,9 +191,7 @@ class TrailerHitchDamperEnv(TaskEnv):
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 20}
 
     def __init__(self, render_mode: str | None = None, **kwargs):
-        config = _config("TrailerHitchDamper-v0", _DAMPER_DEFAULTS, kwargs)
-        if config.vehicle.rigid_hitch:
-            raise ValueError("TrailerHitchDamper-v0 needs a compliant hitch (vehicle.k1 finite)")
+        config = _damper_config("TrailerHitchDamper-v0", _DAMPER_DEFAULTS, kwargs)
         self._setup(config, TrailerTask(config, 1), render_mode)
 
 
@@ -250,9 +256,7 @@ class TrailerHitchDamperRealisticEnv(TaskEnv):
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 20}
 
     def __init__(self, render_mode: str | None = None, **kwargs):
-        config = _config("TrailerHitchDamperRealistic-v0", _DAMPER_REALISTIC_DEFAULTS, kwargs)
-        if config.vehicle.rigid_hitch:
-            raise ValueError("TrailerHitchDamperRealistic-v0 needs a compliant hitch (vehicle.k1 finite)")
+        config = _damper_config("TrailerHitchDamperRealistic-v0", _DAMPER_REALISTIC_DEFAULTS, kwargs)
         self._setup(config, TrailerTask(config, 1), render_mode)
 
 
