@@ -46,7 +46,7 @@ class WheelProbe:
     def __call__(self, task) -> None:
         self.max_omega = max(self.max_omega, float(np.max(np.linalg.norm(task.Y[:, 4:7], axis=1))))
         for j in range(task.n):
-            heights = S.geometry(task.Y[j], task.params, task.O[j])[5]
+            heights = S.geometry(task.Y[j], task.params[j], task.O[j])[5]
             for k in range(2):
                 if not task.modes[j] & (1 << k):
                     self.deepest_free_wheel = max(self.deepest_free_wheel, -heights[k])

@@ -199,3 +199,15 @@ def test_rl_zoo3_train_accepts_the_hyperparameter_file(tmp_path):
           "agents/hyperparams/ppo.yml", "-n", "512", "--eval-freq", "-1", "-f", str(tmp_path), "-params",
           "n_envs:2", "n_steps:128", "batch_size:64", "n_epochs:1"])
     assert list(tmp_path.rglob("*.zip"))
+
+
+@pytest.mark.slow
+def test_a_recurrent_policy_trains_and_evaluates_on_a_sensor_variant(tmp_path):
+    run = tmp_path / "run"
+    _run(["train.py", "--env", "TrailerSpeedRealistic-v0", "--algo", "recurrent_ppo", "--timesteps", "512",
+          "--n-envs", "2", "--hyperparams", "n_steps=128", "batch_size=64", "n_epochs=1", "--eval-freq", "256",
+          "--eval-episodes", "2", "--run-dir", str(run), "--no-progress-bar", "--seed", "1"])
+    assert (run / "best_model.zip").exists() and "recurrent_ppo" in (run / "config.yml").read_text()
+    text = _run(["evaluate.py", "--env", "TrailerSpeedRealistic-v0", "--model", str(run), "sway_control",
+                 "--episodes", "2", "--out", str(tmp_path / "eval"), "--map-grid", "2x2", "--map-reps", "1"])
+    assert "sway_control" in text and "run" in text

@@ -104,6 +104,6 @@ def test_best_constant_is_tuned_on_training_seeds_of_the_nominal_vehicle():
         search_constant_damper(seeds=[protocol.TEST_SEEDS[0]])
     env = gym.make(DAMPER, domain_randomization=True, obs_mode="sensors")
     kw = nominal_env_kwargs(env.unwrapped.task)
-    assert kw["domain_randomization"] is False and kw["obs_mode"] == "sensors" and "task" not in kw
+    assert kw["domain_randomization"] is False and kw["obs_mode"] == "sensors" and "control" not in kw
     best, table = search_constant_damper(seeds=[0, 1], grid=[0.0, 4000.0], **kw)
     assert best == 4000.0 and table[4000.0] > table[0.0]

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 import trailer_gym  # noqa: F401
-from trailer_gym.envs.suitcase import REWARD_TERMS, SuitcaseTaskConfig
-from trailer_gym.envs.trailer_task import Range
+from trailer_gym.envs.suitcase_task import REWARD_TERMS, SuitcaseTaskConfig
+from trailer_gym.envs.config import Range
 from trailer_gym.suitcase import SuitcaseParams, simulate_suitcase, suitcase_initial_state
 from trailer_gym.suitcase import spatial as S
 from trailer_gym.suitcase.simulation import NO_OBSTACLE, max_step
@@ -29,7 +29,7 @@ ACTIONS = "--++++----+++-+--+---+--++++-+-++--+--+++---+---++++++-+++++++---++++
 
 
 def _free_wheel_depth(task) -> float:
-    heights = S.geometry(task.Y[0], task.params, task.O[0])[5]
+    heights = S.geometry(task.Y[0], task.params[0], task.O[0])[5]
     return max([0.0] + [-heights[k] for k in range(2) if not task.modes[0] & (1 << k)])
 
 
@@ -80,11 +80,11 @@ def test_saturated_terms_stay_bounded_in_a_wild_state():
     env = gym.make("trailer_gym/SuitcaseSpeed-v0")
     env.reset(seed=1, options=dict(d0=0.0))
     task = env.unwrapped.task
-    task._obs[0, 2], task._obs[0, 5] = 3.0, 80.0  # phi 172 deg, omega_z 80 rad/s
-    from trailer_gym.envs.suitcase import _rewards
+    task.observables[0, 2], task.observables[0, 5] = 3.0, 80.0  # phi 172 deg, omega_z 80 rad/s
+    from trailer_gym.envs.suitcase_task import _rewards
 
     active, failed = np.ones(1, bool), np.zeros(1, bool)
-    _rewards(task.Y, task._obs, task.accel, task.v_des, failed, active, task._events, task._n_events,
+    _rewards(task.Y, task.observables, task.accel, task.v_des, failed, active, task._events, task._n_events,
              task._reward_constants, task._terms, task._reward, task._impacts)
     b = task.config.reward_bounds()
     assert task._terms[0, 1] == pytest.approx(b["roll"][0]) and task._terms[0, 2] == pytest.approx(b["yaw_rate"][0])

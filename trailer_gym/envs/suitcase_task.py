@@ -151,7 +151,8 @@ def _observables(Y, modes, accel, P, O, out):
 
 # columns of a state row Y (spatial.N_STATE): quaternion (w, x, y, z), omega (ground frame), X_A, v, u_A, u_A_d
 QUATERNION, HAND_X, SPEED, HAND_Y = slice(0, 4), 7, 8, 9
-# columns of _observables' rows: psi, theta, phi, body angular velocity (x, y, z), normal loads (right, left)
+# columns of _observables' rows (SuitcaseTask.observables): angles, body angular velocity, normal loads
+OBSERVABLE_NAMES = ("psi", "theta", "phi", "omega_x", "omega_y", "omega_z", "load_right", "load_left")
 ANGLES, NORMAL_LOADS = slice(0, 3), slice(6, 8)
 RAW_COLUMNS = ("psi", "theta", "phi", "omega_x", "omega_y", "omega_z", "v", "v_des", "right_down", "left_down", "accel")
 # White-noise standard deviation at sensor_noise = 1 (SI units; phone-grade MEMS gyro and accelerometer, an
@@ -204,7 +205,7 @@ class SuitcaseTask:
         self.status = np.zeros(n, dtype=np.int64)
         self._events = np.zeros((n, MAX_EVENTS, 3))
         self._n_events = np.zeros(n, dtype=np.int64)
-        self._obs = np.zeros((n, 8))
+        self.observables = np.zeros((n, 8))
         self._terms = np.zeros((n, len(REWARD_TERMS)))
         self._reward = np.zeros(n)
         self._impacts = np.zeros(n, dtype=np.int64)
@@ -228,11 +229,11 @@ class SuitcaseTask:
         self._refresh()
 
     def _refresh(self) -> None:
-        _observables(self.Y, self.modes, self.accel, self.params, self.O, self._obs)
+        _observables(self.Y, self.modes, self.accel, self.params, self.O, self.observables)
 
     def observe(self) -> np.ndarray:
         out = np.empty((self.n, len(self._obs_index)), dtype=np.float32)
-        _fill_observations(self._obs, self.Y, self.v_des, self.accel, self.modes, self._pitch0, self._obs_index,
+        _fill_observations(self.observables, self.Y, self.v_des, self.accel, self.modes, self._pitch0, self._obs_index,
                            self._scales, OBS_BOUND, out)
         return self._noise.add(out, OBS_BOUND)
 
@@ -297,7 +298,7 @@ class SuitcaseTask:
             self.Y[bad] = np.nan_to_num(self.Y[bad], nan=0.0, posinf=0.0, neginf=0.0)
             self.Y[bad, 0] = 1.0
         self._refresh()
-        _rewards(self.Y, self._obs, self.accel, self.v_des, failed, active, self._events, self._n_events,
+        _rewards(self.Y, self.observables, self.accel, self.v_des, failed, active, self._events, self._n_events,
                  self._reward_constants, self._terms, self._reward, self._impacts)
         self._failed = failed
         self._noise.draw(active)
@@ -320,8 +321,8 @@ class SuitcaseTask:
         """Member i as a frame shows it (``trailer_gym.envs.scene``)."""
         cfg, Y = self.config, self.Y[i]
         return suitcase_scene(
-            self.vehicles[i], Y[QUATERNION], (Y[HAND_X], Y[HAND_Y]), int(self.modes[i]), self._obs[i, ANGLES],
-            self._obs[i, NORMAL_LOADS], self.O[i], speed=Y[SPEED], desired_speed=self.v_des[i],
+            self.vehicles[i], Y[QUATERNION], (Y[HAND_X], Y[HAND_Y]), int(self.modes[i]), self.observables[i, ANGLES],
+            self.observables[i, NORMAL_LOADS], self.O[i], speed=Y[SPEED], desired_speed=self.v_des[i],
             top_speed=max(cfg.desired_speed.high, self.v_des[i]) + cfg.speed_margin, acceleration=self.accel[i],
             status=S.STATUS_NAMES[int(self.status[i])])
 

@@ -386,7 +386,7 @@ def nominal_env_kwargs(task) -> dict:
     import dataclasses
 
     cfg = task.config
-    kwargs = {f.name: getattr(cfg, f.name) for f in dataclasses.fields(cfg) if f.name != "task"}
+    kwargs = {f.name: getattr(cfg, f.name) for f in dataclasses.fields(cfg) if f.name != "control"}
     if "domain_randomization" in kwargs:
         kwargs["domain_randomization"] = False
     return kwargs
@@ -395,7 +395,7 @@ def nominal_env_kwargs(task) -> dict:
 def make_baseline(name: str, env: Any, env_id: str | None = None) -> Baseline:
     """A baseline by name (see the module docstring and ``KNOWS``) bound to ``env``'s task."""
     task = find_task(env)
-    damper = getattr(getattr(task, "config", None), "task", None) == "damper"
+    damper = getattr(getattr(task, "config", None), "control", None) == "damper"
     suitcase = "omega_x" in task.obs_names
     if name == "none":
         return Constant(task, -1.0 if damper else 0.0, "none")

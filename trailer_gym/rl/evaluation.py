@@ -13,6 +13,7 @@ where the env can render (guarded).
 from __future__ import annotations
 
 import argparse
+import inspect
 import sys
 from pathlib import Path
 from typing import Any
@@ -24,13 +25,24 @@ import yaml
 import trailer_gym  # noqa: F401
 
 from trailer_gym.rl.baselines import BASELINE_NAMES, DEFAULT_BASELINES, KNOWS, is_baseline, make_baseline
-from trailer_gym.rl.config import DefaultsHelpFormatter, canonical_id, non_negative_int, parse_literal, positive_int
+from trailer_gym.envs.suitcase_task import OBSERVABLE_NAMES
+from trailer_gym.rl.config import ALGOS, DefaultsHelpFormatter, canonical_id, non_negative_int, parse_literal, positive_int
 from trailer_gym.rl.metrics import SUCCESS_DEFINITION, Rollout, episode_metrics, still_snaking, write_table
 from trailer_gym.rl.protocol import TEST_SEED
 from trailer_gym.rl.runs import RunError, algo_class, find_vecnormalize, load_model, load_vecnormalize
 
 
 # ---------------------------------------------------------------------------------------- controllers
+
+def default_obs_mode(env_id: str) -> str | None:
+    """The obs_mode an env id uses without arguments (the realistic ids: "sensors"), from its signature."""
+    from gymnasium.envs.registration import load_env_creator
+
+    creator = load_env_creator(gym.spec(canonical_id(env_id)).entry_point)
+    param = inspect.signature(creator).parameters.get("obs_mode")
+    return None if param is None else param.default
+
+
 class ModelController:
     """An SB3 model plus its VecNormalize observation statistics, with the baselines' predict.
 
@@ -55,7 +67,7 @@ class ModelController:
         self.config = (yaml.safe_load((config_dir / "config.yml").read_text())
                        if (config_dir / "config.yml").exists() else {})
         algo = self.config.get("algo")
-        candidates = [algo] if algo else ["ppo", "sac", "td3"]
+        candidates = [algo] if algo else list(ALGOS)
         last = None
         for a in candidates:
             try:
@@ -80,7 +92,7 @@ class ModelController:
         env_kwargs = (self.config.get("hyperparams") or {}).get("env_kwargs") or {}
         if isinstance(env_kwargs, str):
             env_kwargs = parse_literal(env_kwargs) or {}
-        expected_mode = env_kwargs.get("obs_mode", "full") if self.config else None
+        expected_mode = env_kwargs.get("obs_mode", default_obs_mode(trained_id or env_id)) if self.config else None
         task = getattr(env, "task", None) or getattr(getattr(env, "unwrapped", None), "task", None)
         mode = getattr(getattr(task, "config", None), "obs_mode", None)
         space = getattr(env, "single_observation_space", None) or env.observation_space
@@ -127,17 +139,15 @@ def baseline_help() -> str:
 # ---------------------------------------------------------------------------------------- rollouts
 def reset_members(venv, seeds: list[int], options: list[dict | None] | None = None) -> np.ndarray:
     """Reset member i of a trailer_gym native vector env with seed i and its own options."""
-    options = options or [None] * venv.num_envs
-    for i, (s, o) in enumerate(zip(seeds, options)):
-        venv._reset_member(i, s, o)
-    venv._needs_reset[:] = False
-    return venv.task.observe().copy()
+    obs, _ = venv.reset_members(seeds, options or [None] * venv.num_envs)
+    return obs
 
 
 def _true_angles(task) -> tuple[np.ndarray, np.ndarray]:
     if hasattr(task, "x"):
         return task.x[:, 0].copy(), task.x[:, 2].copy()
-    return task._obs[:, 0].copy(), task._obs[:, 2].copy()
+    psi, phi = OBSERVABLE_NAMES.index("psi"), OBSERVABLE_NAMES.index("phi")  # the suitcase's
+    return task.observables[:, psi].copy(), task.observables[:, phi].copy()
 
 
 def rollout(env_id: str, controller_spec: str, seeds: list[int], options: list[dict | None] | None = None,
@@ -150,7 +160,7 @@ def rollout(env_id: str, controller_spec: str, seeds: list[int], options: list[d
         ctl.check_env(venv, env_id)
     obs = reset_members(venv, seeds, options)
     task = venv.task
-    damper = getattr(getattr(task, "config", None), "task", None) == "damper"
+    damper = getattr(getattr(task, "config", None), "control", None) == "damper"
     dt = task.config.control_dt
     alive = np.ones(n, bool)
     failed = np.zeros(n, bool)

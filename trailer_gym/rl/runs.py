@@ -32,7 +32,11 @@ class RunError(Exception):
 
 
 def algo_class(algo: str):
-    """The SB3 class of ``ppo``, ``sac`` or ``td3``."""
+    """The SB3 class of ``ppo``, ``sac`` or ``td3``; sb3-contrib's RecurrentPPO for ``recurrent_ppo``."""
+    if algo == "recurrent_ppo":  # for the sensor-only variants: memory stands in for the hidden state
+        from sb3_contrib import RecurrentPPO
+
+        return RecurrentPPO
     from stable_baselines3 import PPO, SAC, TD3
 
     return {"ppo": PPO, "sac": SAC, "td3": TD3}[algo]

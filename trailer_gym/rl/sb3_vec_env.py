@@ -56,14 +56,8 @@ class NativeVecEnv(VecEnv):
         options = self._options
         if all(o == options[0] for o in options):
             obs, infos = self.venv.reset(seed=seeds, options=options[0] or None)
-        else:  # per-member options: reset each member on its own (private, but same package)
-            for i in range(self.num_envs):
-                self.venv._reset_member(i, seeds[i], options[i] or None)
-            self.venv._needs_reset[:] = False
-            infos = {}
-            for i in range(self.num_envs):
-                infos = self.venv._add_info(infos, self.venv.task.member_info(i), i)
-            obs = self.venv.task.observe().copy()
+        else:  # per-member options: the native vector env's own per-member reset
+            obs, infos = self.venv.reset_members(seeds, [o or None for o in options])
         self.reset_infos = self._split(infos)
         self._reset_seeds()
         self._reset_options()

@@ -35,7 +35,7 @@ import numpy as np
 import yaml
 
 import trailer_gym  # noqa: F401  (registers the ids)
-from trailer_gym.rl.config import (ALGOS, DEFAULT_ENV, RUN_DEFAULTS, DefaultsHelpFormatter, canonical_id,
+from trailer_gym.rl.config import (ALGOS, DEFAULT_ENV, OFF_POLICY, RUN_DEFAULTS, DefaultsHelpFormatter, canonical_id,
                                    load_hyperparams, non_negative_int, parse_literal, parse_overrides, positive_int,
                                    split_hyperparams)
 from trailer_gym.rl.paths import RUNS_DIR
@@ -163,7 +163,7 @@ def train(env_id: str | None = None, algo: str | None = None, timesteps: int | N
     if resume:  # every file the resume needs, checked before a run folder is made
         if parse_literal(hp.get("normalize", False)):
             stats_path = find_vecnormalize(resume)
-        if algo in ("sac", "td3") and not fresh_replay_buffer:
+        if algo in OFF_POLICY and not fresh_replay_buffer:
             buffer_path = replay_buffer_of(resume)
             if not buffer_path.exists():
                 raise RunError(f"--resume {resume}: its replay buffer {buffer_path} is missing (the run would "

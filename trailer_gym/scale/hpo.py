@@ -31,6 +31,7 @@ from typing import Any
 import yaml
 from ray import tune
 
+from trailer_gym.rl.config import ALGOS
 from trailer_gym.rl.paths import repo_root
 from trailer_gym.scale.sweep import import_training, canonical_env
 
@@ -166,7 +167,7 @@ def build_parser() -> argparse.ArgumentParser:
                                 description="Ray Tune + Optuna hyperparameter search with ASHA early stopping; "
                                             "arguments after -- go to train.py.")
     p.add_argument("--env", required=True)
-    p.add_argument("--algo", default="ppo", choices=["ppo", "sac", "td3"])
+    p.add_argument("--algo", default="ppo", choices=ALGOS)
     p.add_argument("--space", default=None, help="search-space YAML (default agents/hyperparams/search/ALGO.yml)")
     p.add_argument("-conf", "--conf-file", default=None, help="base hyperparameters (default agents/hyperparams/ALGO.yml)")
     p.add_argument("--trials", type=int, default=16, help="configurations to try")

@@ -48,9 +48,9 @@ import ray
 from ray import tune
 
 import trailer_gym
+from trailer_gym.rl.config import ALGOS
 from trailer_gym.rl.paths import repo_root
 
-ALGOS = ("ppo", "sac", "td3")
 FORBIDDEN_PASSTHROUGH = ("--env", "--algo", "--seed", "--run-dir", "--resume", "--demo")
 
 

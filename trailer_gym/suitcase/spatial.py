@@ -511,7 +511,7 @@ def _event_values_geo(y, mode, p, obstacle, geo, normals, gref):
         v1 = g[1] - gref[1] + IMPACT_DEPTH
     k = int(obstacle[0])
     if k >= 0 and (mode & (1 << k)):
-        s_c = 2.0 * math.sqrt(obstacle[2] * obstacle[3])
+        s_c = contour_half_width(obstacle[2], obstacle[3])
         v4 = xw[k] - (obstacle[1] - s_c)
         v5 = xw[k] - (obstacle[1] + s_c)
     v6 = _overturn_margin(y, mode, p, geo)
