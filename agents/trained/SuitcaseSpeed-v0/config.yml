@@ -1,6 +1,6 @@
 env_id: trailer_gym/SuitcaseSpeed-v0
 algo: ppo
-seed: 0
+seed: 3
 vec: native
 n_timesteps: 100000
 n_envs: 8

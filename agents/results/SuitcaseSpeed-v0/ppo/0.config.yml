@@ -4,12 +4,12 @@ run_seed: 0
 episodes: 100
 first_seed: 20000
 last_seed: 20099
-spec: ppo=agents/trained/SuitcaseSpeed-v0
+spec: ppo=runs/sweeps/ppo_SuitcaseSpeed-v0_seeds0-9/runs/ppo_SuitcaseSpeed-v0_s0
 kind: agent
 knows: the observation (a trained policy)
 env_kwargs: {}
 label: ppo
-model: agents/trained/SuitcaseSpeed-v0
+model: runs/sweeps/ppo_SuitcaseSpeed-v0_seeds0-9/runs/ppo_SuitcaseSpeed-v0_s0
 trained_config:
   env_id: trailer_gym/SuitcaseSpeed-v0
   algo: ppo
