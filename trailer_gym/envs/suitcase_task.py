@@ -6,6 +6,7 @@ Gymnasium classes in ``trailer_gym.envs.suitcase`` are thin shells over it.
 
 from __future__ import annotations
 
+import enum
 import math
 from dataclasses import dataclass, field
 
@@ -23,6 +24,11 @@ from trailer_gym.suitcase.params import SuitcaseParams, randomized_suitcase
 from trailer_gym.suitcase.simulation import NO_OBSTACLE, SIDES, SuitcaseObstacle, max_step, suitcase_initial_state
 
 REWARD_TERMS = ("progress", "roll", "yaw_rate", "effort", "termination")
+T = enum.IntEnum("SuitcaseRewardTerm", REWARD_TERMS, start=0)  # column of each term in the terms array
+# the values _rewards reads, in the order of SuitcaseTask's reward constants
+REWARD_CONSTANTS = ("w_progress", "w_roll", "roll_ref", "w_yaw_rate", "yaw_rate_ref", "w_effort", "max_brake",
+                    "termination_penalty", "roll_saturation", "yaw_rate_saturation", "max_acceleration")
+K = enum.IntEnum("SuitcaseRewardConstant", REWARD_CONSTANTS, start=0)
 _REWARD_KEYS = tuple(f"reward_{t}" for t in REWARD_TERMS)
 EPISODE_STEPS = 400  # 20 s at 20 Hz
 MAX_EVENTS = 256  # per member and control step
@@ -153,6 +159,7 @@ def _observables(Y, modes, accel, P, O, out):
 QUATERNION, HAND_X, SPEED, HAND_Y = slice(0, 4), 7, 8, 9
 # columns of _observables' rows (SuitcaseTask.observables): angles, body angular velocity, normal loads
 OBSERVABLE_NAMES = ("psi", "theta", "phi", "omega_x", "omega_y", "omega_z", "load_right", "load_left")
+OB = enum.IntEnum("SuitcaseObservable", OBSERVABLE_NAMES, start=0)
 ANGLES, NORMAL_LOADS = slice(0, 3), slice(6, 8)
 RAW_COLUMNS = ("psi", "theta", "phi", "omega_x", "omega_y", "omega_z", "v", "v_des", "right_down", "left_down", "accel")
 # White-noise standard deviation at sensor_noise = 1 (SI units; phone-grade MEMS gyro and accelerometer, an
@@ -218,10 +225,10 @@ class SuitcaseTask:
         self._scales = np.array([self.SCALES[k] for k in names])
         raw = {name: i for i, name in enumerate(RAW_COLUMNS)}
         self._obs_index = np.array([raw[name] for name in names])
-        self._reward_constants = np.array([config.w_progress, config.w_roll, config.roll_ref, config.w_yaw_rate,
-                                           config.yaw_rate_ref, config.w_effort, config.max_brake,
-                                           config.termination_penalty, ROLL_SATURATION, YAW_RATE_SATURATION,
-                                           max(config.max_accel, config.max_brake)])
+        derived = {"roll_saturation": ROLL_SATURATION, "yaw_rate_saturation": YAW_RATE_SATURATION,
+                   "max_acceleration": max(config.max_accel, config.max_brake)}
+        self._reward_constants = np.array([derived[name] if name in derived else getattr(config, name)
+                                           for name in REWARD_CONSTANTS])
         self.observation_space = gym.spaces.Box(-OBS_BOUND, OBS_BOUND, shape=(len(names),), dtype=np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
         self._noise = SensorNoise([config.sensor_noise * SENSOR_NOISE[k] / self.SCALES[k] for k in names], n)
@@ -344,8 +351,10 @@ def _reset_options(options) -> dict:
 @numba.njit(cache=True)
 def _rewards(Y, obs, accel, v_des, failed, active, events, n_events, k, terms, reward, impacts):
     """Reward terms (REWARD_TERMS order), their sum and the impacts of the last step, per member."""
-    w_prog, w_roll, roll_ref, w_yaw, yaw_ref, w_eff, max_brake, penalty = k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7]
-    roll_sat, yaw_sat, max_a = k[8], k[9], k[10]
+    w_prog, w_roll, roll_ref = k[K.w_progress], k[K.w_roll], k[K.roll_ref]
+    w_yaw, yaw_ref = k[K.w_yaw_rate], k[K.yaw_rate_ref]
+    w_eff, max_brake, penalty = k[K.w_effort], k[K.max_brake], k[K.termination_penalty]
+    roll_sat, yaw_sat, max_a = k[K.roll_saturation], k[K.yaw_rate_saturation], k[K.max_acceleration]
     for j in range(Y.shape[0]):
         for t in range(terms.shape[1]):
             terms[j, t] = 0.0
@@ -356,13 +365,13 @@ def _rewards(Y, obs, accel, v_des, failed, active, events, n_events, k, terms, r
         for e in range(n_events[j]):
             if events[j, e, 1] == S.IMPACT:
                 impacts[j] += 1
-        terms[j, 0] = w_prog * Y[j, 8] / v_des[j]
+        terms[j, T.progress] = w_prog * Y[j, SPEED] / v_des[j]
         if failed[j]:
-            terms[j, 4] = -penalty
+            terms[j, T.termination] = -penalty
         else:
-            terms[j, 1] = -w_roll * (min(abs(obs[j, 2]), roll_sat) / roll_ref) ** 2
-            terms[j, 2] = -w_yaw * (min(abs(obs[j, 5]), yaw_sat) / yaw_ref) ** 2
-        terms[j, 3] = -w_eff * (min(abs(accel[j]), max_a) / max_brake) ** 2  # min: rounding of (v1 - v0) / dt
+            terms[j, T.roll] = -w_roll * (min(abs(obs[j, OB.phi]), roll_sat) / roll_ref) ** 2
+            terms[j, T.yaw_rate] = -w_yaw * (min(abs(obs[j, OB.omega_z]), yaw_sat) / yaw_ref) ** 2
+        terms[j, T.effort] = -w_eff * (min(abs(accel[j]), max_a) / max_brake) ** 2  # min: rounding of (v1 - v0) / dt
         total = 0.0
         for t in range(terms.shape[1]):
             if not math.isfinite(terms[j, t]):
