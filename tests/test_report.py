@@ -70,6 +70,7 @@ def test_report_command_writes_tables_and_figures(tmp_path):
     assert "| ppo | brake | 1.000" in block and f"](out/{env}_iqm.png)" in block  # figures relative to the README
     # the agent wins on return but fails 0 % where brake fails 7 %: it beats every baseline
     assert "**ppo: beats every baseline**" in text
+    assert "Gap to the oracle" not in text  # positive returns: no penalty ratio
     out = tmp_path / "out"
     for name in ("README.md", f"{env}.md", f"{env}.csv", f"{env}_iqm.png", f"{env}_profile.png"):
         assert (out / name).exists() and (out / name).stat().st_size > 0, name
@@ -83,3 +84,15 @@ def test_report_command_writes_tables_and_figures(tmp_path):
                      {m: np.zeros(N) for m in report.METRICS})
     with pytest.raises(SystemExit):
         report.main(["--results", str(tmp_path / "bad"), "--out", str(tmp_path / "o2"), "--reps", "50"])
+
+
+def test_a_penalty_agent_gets_its_gap_to_the_oracle_as_a_ratio(tmp_path):
+    env = "TrailerHitchDamper-v0"
+    for s in range(3):
+        _write(tmp_path / "res", env, "sac", s, np.full(N, -5.0), kind="agent")
+    _write(tmp_path / "res", env, "on_off", 0, np.full(N, -3.0))
+    _write(tmp_path / "res", env, "lqr_oracle", 0, np.full(N, -2.5), kind="oracle")
+    text = report.main(["--results", str(tmp_path / "res"), "--out", str(tmp_path / "out"), "--reps", "50",
+                        "--poi-reps", "10"])
+    assert "**sac: does not beat every baseline**" in text
+    assert "sac's IQM penalty is 2.00 times lqr_oracle's" in text

@@ -235,6 +235,10 @@ def report_env(env: str, controllers: dict[str, list[dict]], out: Path, reps: in
                           f"{GOAL_POI} over each, failure rate no higher than the safest's): lowest P = "
                           f"{poi[(a, worst)][0]:.3f} (over {worst}); failures {100 * rows[a]['failure_rate']:.3g} % "
                           f"against {100 * rows[safest]['failure_rate']:.3g} % ({safest})."]
+        for o in (n for n in controllers if kinds[n] == "oracle"):
+            if rows[o]["iqm"] < 0 and rows[a]["iqm"] < 0:  # penalties only (the damper): how many times the oracle's
+                lines.append(f"Gap to the oracle {o}: {a}'s IQM penalty is {rows[a]['iqm'] / rows[o]['iqm']:.2f} "
+                             f"times {o}'s ({_fmt(rows[a]['iqm'])} against {_fmt(rows[o]['iqm'])}).")
     lines += ["", "IQM over runs x episodes with rliable's stratified bootstrap (runs within episodes, and "
               "episodes); failure rate pooled over runs x episodes with the Wilson score interval; "
               "probability of improvement per episode (Mann-Whitney over runs), averaged over episodes. "
