@@ -4,12 +4,12 @@ run_seed: 3
 episodes: 100
 first_seed: 20000
 last_seed: 20099
-spec: ppo=/work/train_tree2/runs/sweeps/ppo_TrailerSpeedRealistic-v0_seeds0-9/ppo_TrailerSpeedRealistic-v0_s3_d0f3e_00003/checkpoint_000000
+spec: ppo=runs/sweeps/ppo_TrailerSpeedRealistic-v0_seeds0-9/ppo_TrailerSpeedRealistic-v0_s3_d0f3e_00003/checkpoint_000000
 kind: agent
 knows: the observation (a trained policy)
 env_kwargs: {}
 label: ppo
-model: /work/train_tree2/runs/sweeps/ppo_TrailerSpeedRealistic-v0_seeds0-9/ppo_TrailerSpeedRealistic-v0_s3_d0f3e_00003/checkpoint_000000
+model: runs/sweeps/ppo_TrailerSpeedRealistic-v0_seeds0-9/ppo_TrailerSpeedRealistic-v0_s3_d0f3e_00003/checkpoint_000000
 trained_config:
   env_id: trailer_gym/TrailerSpeedRealistic-v0
   algo: ppo
