@@ -32,8 +32,8 @@ class ActuatorLag:
     def active(self) -> bool:
         return self.tau > 0
 
-    def reset(self, i: int, value: float | None = None) -> None:
-        self.state[i] = self.rest if value is None else value
+    def reset(self, i: int) -> None:
+        self.state[i] = self.rest
 
     def apply(self, command: np.ndarray, active: np.ndarray) -> np.ndarray:
         """The mean actuator output over this step for ``command``; advances the members that step."""

@@ -268,6 +268,16 @@ class TrailerTask:
         for i, rng, opts in zip(members, rngs, options):
             self._draw_episode(i, rng, opts)
 
+    def _redraw_until_roadworthy(self, vehicle: TrailerParams, f: float, rng: np.random.Generator):
+        """(vehicle, f) redrawn until the combination is stable at min_speed (docs/model.md#realistic-variants)."""
+        cfg = self.config
+        for _ in range(MAX_REDRAWS):
+            if rightmost_root(vehicle.replace(f=f), cfg.min_speed).real < 0:
+                return vehicle, f
+            vehicle, f = random_vehicle(rng, cfg.vehicle), cfg.load_height.sample(rng)
+        raise RuntimeError(f"roadworthy: no vehicle of {MAX_REDRAWS} draws is stable at min_speed = "
+                           f"{cfg.min_speed} m/s; widen the ranges or raise min_speed")
+
     def _draw_episode(self, i: int, rng: np.random.Generator, options: dict | None) -> None:
         cfg = self.config
         opts = dict(options or {})
@@ -278,14 +288,8 @@ class TrailerTask:
         # draw everything in a fixed order so that options do not shift the random stream
         vehicle = random_vehicle(rng, cfg.vehicle) if cfg.domain_randomization else cfg.vehicle
         f = cfg.load_height.sample(rng)
-        for _ in range(MAX_REDRAWS if cfg.roadworthy and cfg.domain_randomization else 0):
-            if rightmost_root(vehicle.replace(f=f), cfg.min_speed).real < 0:
-                break
-            vehicle, f = random_vehicle(rng, cfg.vehicle), cfg.load_height.sample(rng)  # not roadworthy: redraw
-        else:
-            if cfg.roadworthy and cfg.domain_randomization:
-                raise RuntimeError(f"roadworthy: no vehicle of {MAX_REDRAWS} draws is stable at min_speed = "
-                                   f"{cfg.min_speed} m/s; widen the ranges or raise min_speed")
+        if cfg.roadworthy and cfg.domain_randomization:
+            vehicle, f = self._redraw_until_roadworthy(vehicle, f, rng)
         v_des = cfg.desired_speed.sample(rng)
         d0 = cfg.obstacle_diameter.sample(rng)
         side = "left" if rng.random() < 0.5 else "right"
