@@ -27,8 +27,11 @@ DEFAULT_ENV = "trailer_gym/TrailerSpeed-v0"
 ALGOS = ("ppo", "sac", "td3", "recurrent_ppo")  # recurrent_ppo: sb3-contrib's RecurrentPPO (LSTM)
 OFF_POLICY = ("sac", "td3")  # the algorithms with a replay buffer
 RUN_DEFAULTS = {"seed": 0, "vec": "native", "eval_freq": 10_000, "eval_episodes": 8, "checkpoint_freq": 50_000}
-ZOO_KEYS = {"n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "noise_type", "noise_std",
-            "normalize_kwargs", "frame_stack", "env_wrapper", "callback"}
+ZOO_KEYS = {"n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "noise_type", "noise_std"}
+# rl-zoo3 keys this trainer does not apply: refused by name rather than silently dropped
+UNAPPLIED_ZOO_KEYS = {"frame_stack": "use algo recurrent_ppo for a policy with memory",
+                      "env_wrapper": "wrap the env in its own registered id", "callback": "not supported",
+                      "normalize_kwargs": "put the VecNormalize arguments in normalize itself"}
 
 
 def canonical_id(env_id: str) -> str:
@@ -64,6 +67,13 @@ def load_hyperparams(algo: str, env_id: str, overrides: dict[str, Any] | None = 
     hp = dict(table[env_id])
     hp.update(overrides or {})
     return hp
+
+
+def check_applied(hp: dict[str, Any], where: str) -> None:
+    """Refuse the rl-zoo3 keys that this trainer would otherwise ignore."""
+    for key, instead in UNAPPLIED_ZOO_KEYS.items():
+        if key in hp:
+            raise ValueError(f"{where}: hyperparameter {key!r} is not applied by trailer_gym's trainer ({instead})")
 
 
 def parse_literal(value: Any) -> Any:

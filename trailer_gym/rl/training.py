@@ -36,8 +36,8 @@ import yaml
 
 import trailer_gym  # noqa: F401  (registers the ids)
 from trailer_gym.rl.config import (ALGOS, DEFAULT_ENV, OFF_POLICY, RUN_DEFAULTS, DefaultsHelpFormatter, canonical_id,
-                                   load_hyperparams, non_negative_int, parse_literal, parse_overrides, positive_int,
-                                   split_hyperparams)
+                                   check_applied, load_hyperparams, non_negative_int, parse_literal, parse_overrides,
+                                   positive_int, split_hyperparams)
 from trailer_gym.rl.paths import RUNS_DIR
 from trailer_gym.rl.protocol import VALIDATION_SEED
 from trailer_gym.rl.runs import (RunError, algo_class, claim_run_dir, evaluation_summary, find_vecnormalize,
@@ -150,6 +150,7 @@ def train(env_id: str | None = None, algo: str | None = None, timesteps: int | N
         hp = {**resumed["hyperparams"], **(hyperparams or {})}
     else:
         hp = load_hyperparams(algo, env_id, hyperparams, conf_file)
+    check_applied(hp, f"{algo} hyperparameters of {env_id}")
     if n_envs is not None:
         hp["n_envs"] = n_envs
     if timesteps is not None:

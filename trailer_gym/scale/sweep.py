@@ -211,7 +211,7 @@ def build_parser() -> argparse.ArgumentParser:
                                 description="Train every (env, algo, seed) as a Ray Tune trial; arguments after -- go "
                                             "to train.py.")
     p.add_argument("--env", required=True, help="env id(s), comma-separated (namespace optional)")
-    p.add_argument("--algo", default="ppo", help="algorithm(s), comma-separated: ppo, sac, td3")
+    p.add_argument("--algo", default="ppo", help=f"algorithm(s), comma-separated: {', '.join(ALGOS)}")
     p.add_argument("--seeds", default="0-9", help="seeds: 0-9 or 0,3,5-7 (default %(default)s)")
     p.add_argument("--address", default=None,
                    help="Ray cluster to join: auto, HOST:6379 or ray://HOST:10001 (default: start Ray on this machine)")
