@@ -24,6 +24,16 @@ def test_the_run_with_the_best_validation_evaluation_is_committed(tmp_path):
     assert "| s0 | 5 |" in table and "| s1 | 8 | chosen" in table and "| s2 | 6 |" in table
 
 
+def test_a_new_agent_leaves_no_file_of_the_previous_one(tmp_path):
+    into = tmp_path / "trained"
+    normalized = _run(tmp_path / "old", [[1.0]])
+    (normalized / "best_vecnormalize.pkl").write_bytes(b"old statistics")
+    selection.commit([normalized], into)
+    assert (into / "best_vecnormalize.pkl").exists()
+    selection.commit([_run(tmp_path / "new", [[2.0]])], into)  # trained without VecNormalize
+    assert (into / "best_model.zip").read_bytes() == b"new" and not (into / "best_vecnormalize.pkl").exists()
+
+
 def test_an_unfinished_run_is_refused_by_name(tmp_path):
     (tmp_path / "s0").mkdir()
     with pytest.raises(FileNotFoundError, match="s0"):

@@ -15,11 +15,11 @@ trailer_gym/TrailerSpeed-v0: &trailer_speed
   ent_coef: 'auto'
   policy_kwargs: "dict(log_std_init=-1.0, net_arch=[256, 256])"
 
-trailer_gym/TrailerHitchDamper-v0: &hitch_damper  # agents/trained/TrailerHitchDamper-v0 (held-out -7.13 +- 2.9)
+trailer_gym/TrailerHitchDamper-v0: &hitch_damper  # agents/trained/TrailerHitchDamper-v0 (results label sac_norm_reward)
   n_envs: 8
   n_timesteps: !!float 1.05e5
   policy: 'MlpPolicy'
-  normalize: "{'norm_obs': True, 'norm_reward': False}"
+  normalize: "{'norm_obs': True, 'norm_reward': True}"  # the rewards are about 0.01 a step
   learning_rate: !!float 5e-4
   buffer_size: 200000
   batch_size: 256

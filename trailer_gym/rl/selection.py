@@ -5,8 +5,9 @@
 Each run's ``best_model.zip`` is the model of its best evaluation on the fixed validation episodes
 (the EvalCallback's seeds, ``protocol.VALIDATION_SEEDS``); its score is that evaluation's mean
 return, read from ``evaluations.npz``. The run with the highest score is copied (model,
-VecNormalize statistics, config.yml, command.txt) with a ``selection.md`` listing every run's
-score. The test block plays no part in the choice.
+VecNormalize statistics, config.yml, command.txt; those the run lacks are removed from the target,
+so nothing of a previous agent stays) with a ``selection.md`` listing every run's score. The test
+block plays no part in the choice.
 """
 
 from __future__ import annotations
@@ -44,6 +45,8 @@ def commit(runs, into: str | Path) -> Path:
     for name in ARTEFACTS:
         if (best / name).is_file():
             shutil.copy2(best / name, into / name)
+        else:  # a previous agent's file (e.g. its VecNormalize statistics) must not outlive it
+            (into / name).unlink(missing_ok=True)
     rows = "\n".join(f"| {run.name} | {score:.4g} |{' chosen' if run == best else ''}"
                      for run, score in sorted(scores.items(), key=lambda kv: kv[0].name))
     (into / "selection.md").write_text(

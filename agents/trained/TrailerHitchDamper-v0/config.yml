@@ -13,8 +13,10 @@ hyperparams:
   n_envs: 8
   n_timesteps: 105000
   policy: MlpPolicy
-  normalize: '{''norm_obs'': True, ''norm_reward'': False}'
-  learning_rate: 5e-4
+  normalize:
+    norm_obs: true
+    norm_reward: true
+  learning_rate: 0.0005
   buffer_size: 200000
   batch_size: 256
   learning_starts: 2000
