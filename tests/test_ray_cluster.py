@@ -173,15 +173,17 @@ def inside(out: Path) -> None:
                            "attempts": sorted(f.name for f in resume_attempts.glob("*.json"))}
         mark("interrupted_and_restored")
 
-        # 5. the second node back, a longer simulation sweep, the node killed while its tasks run
-        cluster.add_node(1)
+        # 5. a second node again, a longer simulation sweep, the node killed while its tasks run
+        # a fresh node (port offset 2): a raylet restarted on the killed one's port has been seen to
+        # die within seconds of `ray start`, run after run on one machine
+        cluster.add_node(2)
         while sum(n["Alive"] for n in ray.nodes()) < 2 and time.time() < deadline + 60:
             time.sleep(0.2)
         import threading
 
         def kill_soon():
             time.sleep(KILL_AFTER)
-            report["sim_kill"] = {"processes": cluster.kill_node(1)}
+            report["sim_kill"] = {"processes": cluster.kill_node(2)}
 
         killer = threading.Thread(target=kill_soon)
         ex = RayExecutor(max_retries=3)
