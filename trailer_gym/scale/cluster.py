@@ -95,7 +95,8 @@ class LoopbackCluster:
         return self
 
     def add_node(self, i: int) -> None:
-        """Start worker node i (again, after ``kill_node(i)``)."""
+        """Start worker node i. After ``kill_node(i)`` prefer a new i: a raylet restarted on the killed
+        one's port has been seen to die within seconds of starting."""
         self._ray("start", f"--address={self.address}", f"--node-manager-port={NODE_MANAGER_PORT + i}",
                   "--node-ip-address=127.0.0.1", f"--num-cpus={self.cpus}", "--disable-usage-stats")
 
