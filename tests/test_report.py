@@ -96,3 +96,20 @@ def test_a_penalty_agent_gets_its_gap_to_the_oracle_as_a_ratio(tmp_path):
                         "--poi-reps", "10"])
     assert "**sac: does not beat every baseline**" in text
     assert "sac's IQM penalty is 2.00 times lqr_oracle's" in text
+
+
+def test_envs_reported_in_worker_processes_give_the_same_report(tmp_path):
+    rng = np.random.default_rng(5)
+    for env in ("TrailerSpeed-v0", "SuitcaseSpeed-v0"):
+        base = rng.normal(100, 10, N)
+        for s in range(3):
+            _write(tmp_path / "res", env, "ppo", s, base + rng.normal(5, 5, N), kind="agent")
+        _write(tmp_path / "res", env, "none", 0, base)
+    args = ["--results", str(tmp_path / "res"), "--reps", "50", "--poi-reps", "10"]
+    serial = report.main(args + ["--out", str(tmp_path / "one")])
+    parallel = report.main(args + ["--out", str(tmp_path / "two"), "--workers", "2"])
+    assert parallel == serial and serial.index("TrailerSpeed-v0") > serial.index("SuitcaseSpeed-v0")  # sorted order
+    for env in ("TrailerSpeed-v0", "SuitcaseSpeed-v0"):
+        assert (tmp_path / "one" / f"{env}.csv").read_text() == (tmp_path / "two" / f"{env}.csv").read_text()
+    with pytest.raises(SystemExit):
+        report.main(args + ["--out", str(tmp_path / "three"), "--workers", "0"])

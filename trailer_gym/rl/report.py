@@ -7,7 +7,7 @@ kwargs, controller spec, kind, what it knows, the episode seeds). ``--collect`` 
 
     python -m trailer_gym.rl.report --collect --env TrailerSpeed-v0 --model none brake sway_control
     python -m trailer_gym.rl.report --collect --env TrailerSpeed-v0 --model ppo=runs/RUN --run-seed 3
-    python -m trailer_gym.rl.report [--results agents/results] [--out docs/results] [--readme README.md]
+    python -m trailer_gym.rl.report [--results agents/results] [--out docs/results] [--readme README.md] [--workers 2]
 
 The report, per env: IQM of the return with its 95 % stratified-bootstrap interval
 (``rliable.library.get_interval_estimates``), the failure rate over all run x episode pairs with
@@ -29,6 +29,7 @@ from __future__ import annotations
 import argparse
 import csv
 import math
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -277,15 +278,28 @@ def report_env(env: str, controllers: dict[str, list[dict]], out: Path, reps: in
     return {"rows": rows, "poi": poi, "text": text}
 
 
+def _env_text(env: str, controllers: dict[str, list[dict]], out: Path, reps: int, poi_reps: int) -> str:
+    return report_env(env, controllers, out, reps, poi_reps)["text"]
+
+
 def report(results: str | Path = "agents/results", out: str | Path = "docs/results", reps: int = 2_000,
-           poi_reps: int = 200, readme: str | Path | None = None) -> str:
+           poi_reps: int = 200, readme: str | Path | None = None, workers: int = 1) -> str:
     """Aggregate every env under ``results``; writes ``<out>/<env>.md/.csv/_iqm.png/_profile.png``,
-    ``<out>/README.md`` (all envs) and, given ``readme``, that file's results block; returns the markdown."""
-    for label, value in (("reps", reps), ("poi_reps", poi_reps)):
-        if not (isinstance(value, int) and value >= 10):
-            raise ValueError(f"{label} must be an integer >= 10, got {value!r}")
+    ``<out>/README.md`` (all envs) and, given ``readme``, that file's results block; returns the markdown.
+    ``workers`` > 1 reports that many envs at a time in worker processes (each env's bootstraps have
+    their own fixed seeds, so the output does not depend on it)."""
+    for label, value, low in (("reps", reps, 10), ("poi_reps", poi_reps, 10), ("workers", workers, 1)):
+        if not (isinstance(value, int) and value >= low):
+            raise ValueError(f"{label} must be an integer >= {low}, got {value!r}")
     out = Path(out)
-    texts = {env: report_env(env, ctls, out, reps, poi_reps)["text"] for env, ctls in load_results(results).items()}
+    per_env = load_results(results)
+    args = [(env, ctls, out, reps, poi_reps) for env, ctls in per_env.items()]
+    if workers == 1:
+        texts = [_env_text(*a) for a in args]
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            texts = list(pool.map(_env_text, *zip(*args)))
+    texts = dict(zip(per_env, texts))
     text = "\n".join(texts.values())
     (out / "README.md").write_text("# Benchmark results (python -m trailer_gym.rl.report)\n\n" + text)
     if readme is not None:
@@ -317,6 +331,7 @@ def main(argv: list[str] | None = None) -> str:
     p.add_argument("--reps", type=int, default=2_000, help="bootstrap resamples of the IQM and the profiles (>= 10)")
     p.add_argument("--poi-reps", type=int, default=200,
                    help="bootstrap resamples of each probability of improvement (>= 10; ~40 ms each on 100 episodes)")
+    p.add_argument("--workers", type=int, default=1, help="envs reported at a time, in worker processes (>= 1)")
     p.add_argument("--readme", default=None,
                    help="also rewrite this README's results block (between its results:begin/end markers)")
     p.add_argument("--collect", action="store_true", help="evaluate --model on the test block and write summaries")
@@ -328,6 +343,8 @@ def main(argv: list[str] | None = None) -> str:
     for flag, value in (("--reps", args.reps), ("--poi-reps", args.poi_reps)):
         if value < 10:
             p.error(f"argument {flag}: must be >= 10, got {value}")
+    if args.workers < 1:
+        p.error(f"argument --workers: must be >= 1, got {args.workers}")
     if args.collect:
         if not args.env or not args.model:
             p.error("--collect needs --env ID and --model NAME ...")
@@ -339,7 +356,7 @@ def main(argv: list[str] | None = None) -> str:
         print(text)
         return text
     try:
-        text = report(args.results, args.out, args.reps, args.poi_reps, args.readme)
+        text = report(args.results, args.out, args.reps, args.poi_reps, args.readme, args.workers)
     except (FileNotFoundError, ValueError) as exc:
         p.exit(2, f"python -m trailer_gym.rl.report: error: {exc}\n")
     print(text)
