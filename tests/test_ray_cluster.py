@@ -226,6 +226,32 @@ def test_sweep_command_line_pieces():
         sweep.main(["--env", "TrailerSpeed-v0", "--", "--seed", "3"])  # set per trial: refused before Ray starts
 
 
+def test_an_interrupted_sweep_lists_a_trial_that_never_started_as_unfinished(tmp_path, capsys):
+    """Ctrl-C while a trial is still pending: Tune's result for it has no config; the summary still lists
+    every trial and copies the finished one (it crashed on the missing config once)."""
+    pytest.importorskip("ray")
+    from types import SimpleNamespace
+
+    from trailer_gym.scale import sweep
+
+    class Checkpoint:
+        def to_directory(self, path):
+            Path(path).mkdir(parents=True)
+            (Path(path) / "model.zip").write_text("m")
+
+    specs = sweep.trial_specs(["trailer_gym/SuitcaseSpeed-v0"], ["sac"], [0, 1, 2])
+    results = [SimpleNamespace(config=None, error=None, checkpoint=None, metrics=None),  # s2: never started
+               SimpleNamespace(config={"trial": specs[1]}, error=None, checkpoint=None, metrics={}),  # s1: stopped
+               SimpleNamespace(config={"trial": specs[0]}, error=None, checkpoint=Checkpoint(),
+                               metrics={"eval_mean_reward": 3.5, "eval_best_mean_reward": 4.0})]
+    assert sweep._collect(results, tmp_path, specs) == 1
+    rows = (tmp_path / "summary.csv").read_text().splitlines()
+    assert [r.split(",")[0] for r in rows[1:]] == [sweep.trial_key(s) for s in specs]
+    assert [r.split(",")[4] for r in rows[1:]] == ["ok", "unfinished", "unfinished"]
+    assert (tmp_path / "runs" / "sac_SuitcaseSpeed-v0_s0" / "model.zip").exists()
+    assert "1 of 3 trials finished" in capsys.readouterr().out
+
+
 def test_search_space_and_zoo_output(tmp_path):
     pytest.importorskip("ray")
     pytest.importorskip("optuna")

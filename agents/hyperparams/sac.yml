@@ -1,6 +1,6 @@
-# SAC hyperparameters per env id (rl-baselines3-zoo format). Off-policy: one env, a replay buffer.
+# SAC hyperparameters per env id (rl-baselines3-zoo format). Off-policy: a replay buffer filled by n_envs envs.
 trailer_gym/TrailerSpeed-v0: &trailer_speed
-  n_envs: 1
+  n_envs: 8  # as the damper's: one gradient step per four env steps (train_freq 1, gradient_steps 2)
   n_timesteps: !!float 1e5
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
@@ -10,8 +10,8 @@ trailer_gym/TrailerSpeed-v0: &trailer_speed
   learning_starts: 2000
   gamma: 0.99
   tau: 0.01
-  train_freq: 8
-  gradient_steps: 8
+  train_freq: 1
+  gradient_steps: 2
   ent_coef: 'auto'
   policy_kwargs: "dict(log_std_init=-1.0, net_arch=[256, 256])"
 
@@ -32,8 +32,8 @@ trailer_gym/TrailerHitchDamper-v0: &hitch_damper  # agents/trained/TrailerHitchD
   policy_kwargs: "dict(log_std_init=-1.0, net_arch=[256, 256])"
 
 trailer_gym/SuitcaseSpeed-v0: &suitcase_speed
-  n_envs: 1
-  n_timesteps: !!float 5e4
+  n_envs: 8  # as the damper's: one gradient step per four env steps (train_freq 1, gradient_steps 2)
+  n_timesteps: !!float 1e5
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   learning_rate: !!float 1e-3
@@ -42,8 +42,8 @@ trailer_gym/SuitcaseSpeed-v0: &suitcase_speed
   learning_starts: 2000
   gamma: 0.99
   tau: 0.01
-  train_freq: 8
-  gradient_steps: 8
+  train_freq: 1
+  gradient_steps: 2
   ent_coef: 'auto'
   policy_kwargs: "dict(log_std_init=-1.0, net_arch=[256, 256])"
 

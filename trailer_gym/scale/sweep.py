@@ -289,7 +289,7 @@ def main(argv: list[str] | None = None) -> int:
                                       failure_config=tune.FailureConfig(max_failures=args.max_failures),
                                       callbacks=[Progress(len(specs))]))
     results = tuner.fit()
-    return _collect(results, sweep_dir)
+    return _collect(results, sweep_dir, specs)
 
 
 def _error_text(error: BaseException, recorded: Path) -> str:
@@ -301,12 +301,15 @@ def _error_text(error: BaseException, recorded: Path) -> str:
     return (lines[-1] if lines else type(error).__name__)[:500]
 
 
-def _collect(results, sweep_dir: Path) -> int:
-    """Copy every finished trial's run folder to sweep_dir/runs/KEY, write summary.csv, print the table."""
-    rows, failed = [], 0
+def _collect(results, sweep_dir: Path, specs: list[dict]) -> int:
+    """Copy every finished trial's run folder to sweep_dir/runs/KEY, write summary.csv (one row per trial
+    of ``specs``, in their order), print the table."""
+    by_key = {}
     runs = sweep_dir / "runs"
     runs.mkdir(parents=True, exist_ok=True)
     for r in results:
+        if r.config is None:  # a trial interrupted before it started has no config: listed as unfinished below
+            continue
         spec = r.config["trial"]
         key = trial_key(spec)
         status = "error" if r.error is not None else "ok" if r.checkpoint is not None else "unfinished"
@@ -319,8 +322,13 @@ def _collect(results, sweep_dir: Path) -> int:
             if not (dest / "model.zip").exists():
                 r.checkpoint.to_directory(str(dest))
             row["run_dir"] = str(dest)
-        failed += status != "ok"
-        rows.append(row)
+        by_key[key] = row
+    for spec in specs:
+        by_key.setdefault(trial_key(spec), {"trial": trial_key(spec), **spec, "status": "unfinished",
+                                            "eval_mean_reward": None, "eval_best_mean_reward": None,
+                                            "run_dir": "", "error": ""})
+    rows = [by_key[trial_key(spec)] for spec in specs]
+    failed = sum(row["status"] != "ok" for row in rows)
     with open(sweep_dir / "summary.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["trial"])
         writer.writeheader()
