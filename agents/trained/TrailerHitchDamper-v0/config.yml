@@ -1,6 +1,6 @@
 env_id: trailer_gym/TrailerHitchDamper-v0
 algo: sac
-seed: 0
+seed: 8
 vec: native
 n_timesteps: 105000
 n_envs: 8
@@ -13,9 +13,7 @@ hyperparams:
   n_envs: 8
   n_timesteps: 105000
   policy: MlpPolicy
-  normalize:
-    norm_obs: true
-    norm_reward: true
+  normalize: '{''norm_obs'': True, ''norm_reward'': True}'
   learning_rate: 0.0005
   buffer_size: 200000
   batch_size: 256
