@@ -278,10 +278,6 @@ def report_env(env: str, controllers: dict[str, list[dict]], out: Path, reps: in
     return {"rows": rows, "poi": poi, "text": text}
 
 
-def _env_text(env: str, controllers: dict[str, list[dict]], out: Path, reps: int, poi_reps: int) -> str:
-    return report_env(env, controllers, out, reps, poi_reps)["text"]
-
-
 def report(results: str | Path = "agents/results", out: str | Path = "docs/results", reps: int = 2_000,
            poi_reps: int = 200, readme: str | Path | None = None, workers: int = 1) -> str:
     """Aggregate every env under ``results``; writes ``<out>/<env>.md/.csv/_iqm.png/_profile.png``,
@@ -293,13 +289,13 @@ def report(results: str | Path = "agents/results", out: str | Path = "docs/resul
             raise ValueError(f"{label} must be an integer >= {low}, got {value!r}")
     out = Path(out)
     per_env = load_results(results)
-    args = [(env, ctls, out, reps, poi_reps) for env, ctls in per_env.items()]
+    jobs = [(env, ctls, out, reps, poi_reps) for env, ctls in per_env.items()]
     if workers == 1:
-        texts = [_env_text(*a) for a in args]
+        reports = [report_env(*job) for job in jobs]
     else:
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            texts = list(pool.map(_env_text, *zip(*args)))
-    texts = dict(zip(per_env, texts))
+            reports = list(pool.map(report_env, *zip(*jobs)))
+    texts = {env: rep["text"] for env, rep in zip(per_env, reports)}
     text = "\n".join(texts.values())
     (out / "README.md").write_text("# Benchmark results (python -m trailer_gym.rl.report)\n\n" + text)
     if readme is not None:

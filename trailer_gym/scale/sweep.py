@@ -304,30 +304,27 @@ def _error_text(error: BaseException, recorded: Path) -> str:
 def _collect(results, sweep_dir: Path, specs: list[dict]) -> int:
     """Copy every finished trial's run folder to sweep_dir/runs/KEY, write summary.csv (one row per trial
     of ``specs``, in their order), print the table."""
-    by_key = {}
     runs = sweep_dir / "runs"
     runs.mkdir(parents=True, exist_ok=True)
-    for r in results:
-        if r.config is None:  # a trial interrupted before it started has no config: listed as unfinished below
-            continue
-        spec = r.config["trial"]
+    # a trial interrupted before it started has no config (and no result): its row says unfinished
+    reported = {trial_key(r.config["trial"]): r for r in results if r.config is not None}
+    rows = []
+    for spec in specs:
         key = trial_key(spec)
-        status = "error" if r.error is not None else "ok" if r.checkpoint is not None else "unfinished"
+        r = reported.get(key)
+        error, checkpoint = (None, None) if r is None else (r.error, r.checkpoint)
+        metrics = {} if r is None else r.metrics or {}
+        status = "error" if error is not None else "ok" if checkpoint is not None else "unfinished"
         row = {"trial": key, **spec, "status": status,
-               "eval_mean_reward": r.metrics.get("eval_mean_reward") if r.metrics else None,
-               "eval_best_mean_reward": r.metrics.get("eval_best_mean_reward") if r.metrics else None,
-               "run_dir": "", "error": "" if r.error is None else _error_text(r.error, sweep_dir / "errors" / f"{key}.txt")}
-        if r.error is None and r.checkpoint is not None:
+               "eval_mean_reward": metrics.get("eval_mean_reward"),
+               "eval_best_mean_reward": metrics.get("eval_best_mean_reward"),
+               "run_dir": "", "error": "" if error is None else _error_text(error, sweep_dir / "errors" / f"{key}.txt")}
+        if status == "ok":
             dest = runs / key
             if not (dest / "model.zip").exists():
-                r.checkpoint.to_directory(str(dest))
+                checkpoint.to_directory(str(dest))
             row["run_dir"] = str(dest)
-        by_key[key] = row
-    for spec in specs:
-        by_key.setdefault(trial_key(spec), {"trial": trial_key(spec), **spec, "status": "unfinished",
-                                            "eval_mean_reward": None, "eval_best_mean_reward": None,
-                                            "run_dir": "", "error": ""})
-    rows = [by_key[trial_key(spec)] for spec in specs]
+        rows.append(row)
     failed = sum(row["status"] != "ok" for row in rows)
     with open(sweep_dir / "summary.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["trial"])
