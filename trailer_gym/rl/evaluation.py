@@ -29,6 +29,7 @@ from trailer_gym.envs.suitcase_task import OBSERVABLE_NAMES
 from trailer_gym.rl.config import ALGOS, DefaultsHelpFormatter, canonical_id, non_negative_int, parse_literal, positive_int
 from trailer_gym.rl.metrics import SUCCESS_DEFINITION, Rollout, episode_metrics, still_snaking, write_table
 from trailer_gym.rl.protocol import TEST_SEED
+from trailer_gym.rl.residual import ResidualAction, residual_settings
 from trailer_gym.rl.runs import RunError, algo_class, find_vecnormalize, load_model, load_vecnormalize
 
 
@@ -82,6 +83,15 @@ class ModelController:
             self.vecnorm = load_vecnormalize(stats_path)
             self.obs_rms = self.vecnorm if self.vecnorm.norm_obs else None
         self.name = name or (run.name if path.name in ("best_model.zip", "model.zip") else path.stem)
+        self.residual_settings = residual_settings(self.config.get("hyperparams") or {})
+        self.residual = None  # bound to an env's task by attach()
+
+    def attach(self, env, env_id: str) -> None:
+        """Check ``env`` (``check_env``) and bind a residual agent's baseline to its task."""
+        self.check_env(env, env_id)
+        if self.residual_settings is not None:
+            base, scale = self.residual_settings
+            self.residual = ResidualAction(make_baseline(base, env, env_id), scale)
 
     def check_env(self, env, env_id: str) -> None:
         """Refuse an env the model was not trained for (another id, another obs_mode or observation
@@ -105,10 +115,20 @@ class ModelController:
                            f"evaluate it with --env-kwargs '{{obs_mode: {expected_mode or 'full'}}}'")
 
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
-        obs = np.asarray(obs, dtype=np.float32)
-        if self.obs_rms is not None:
-            obs = self.obs_rms.normalize_obs(obs).astype(np.float32)
-        return self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
+        """The model's action; a residual agent's (config ``residual``): its baseline's plus the
+        correction, with state (the model's, the baseline's)."""
+        raw = np.asarray(obs, dtype=np.float32)
+        obs = self.obs_rms.normalize_obs(raw).astype(np.float32) if self.obs_rms is not None else raw
+        if self.residual_settings is None:
+            return self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
+        if self.residual is None:
+            raise RunError(f"model {self.name} corrects baseline {self.residual_settings[0]!r}: attach(env, env_id) "
+                           "binds that baseline to an env first")
+        model_state, base_state = state if state is not None else (None, None)
+        correction, model_state = self.model.predict(obs, state=model_state, episode_start=episode_start,
+                                                     deterministic=deterministic)
+        action, base_state = self.residual(raw, correction, base_state, episode_start)
+        return action, (model_state, base_state)
 
 
 def make_controller(spec: str, env, env_id: str, unnormalized: bool = False):
@@ -123,7 +143,7 @@ def make_controller(spec: str, env, env_id: str, unnormalized: bool = False):
                        "model .zip")
     else:
         ctl = ModelController(target, unnormalized=unnormalized)
-        ctl.check_env(env, env_id)
+        ctl.attach(env, env_id)
     if label:
         ctl.name = label
     return ctl
@@ -157,7 +177,7 @@ def rollout(env_id: str, controller_spec: str, seeds: list[int], options: list[d
     venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **(env_kwargs or {}))
     ctl = controller or make_controller(controller_spec, venv, env_id, unnormalized)
     if isinstance(ctl, ModelController):
-        ctl.check_env(venv, env_id)
+        ctl.attach(venv, env_id)
     obs = reset_members(venv, seeds, options)
     task = venv.task
     damper = getattr(getattr(task, "config", None), "control", None) == "damper"
@@ -300,6 +320,8 @@ def record_videos(env_id: str, controllers: dict, out: Path, seed: int, env_kwar
                               name_prefix=getattr(ctl, "name", spec).replace("/", "_").replace(" ", "_"),
                               episode_trigger=lambda e: True)
             c = ctl if isinstance(ctl, ModelController) else make_controller(spec, env, env_id)
+            if isinstance(c, ModelController):
+                c.attach(env, env_id)
             obs, _ = env.reset(seed=seed)
             state, done = None, False
             while not done:

@@ -126,6 +126,7 @@ def train(env_id: str | None = None, algo: str | None = None, timesteps: int | N
 
     from trailer_gym.rl.callbacks import (FixedSeedEvalCallback, RewardComponentsCallback, SaveVecNormalizeCallback,
                                           SigintFlag, StopOnSigint)
+    from trailer_gym.rl.residual import ResidualVecEnv, residual_settings
 
     torch.set_num_threads(max(1, threads))
     resumed, resumed_dir = {}, None
@@ -151,6 +152,10 @@ def train(env_id: str | None = None, algo: str | None = None, timesteps: int | N
     else:
         hp = load_hyperparams(algo, env_id, hyperparams, conf_file)
     check_applied(hp, f"{algo} hyperparameters of {env_id}")
+    residual = residual_settings(hp)  # checked before a run folder is made
+    if residual is not None and not (vec == "native" and is_native(env_id)):
+        raise ValueError(f"hyperparameter residual={residual[0]!r} needs the native vector env (--vec native), "
+                         f"got --vec {vec}")
     if n_envs is not None:
         hp["n_envs"] = n_envs
     if timesteps is not None:
@@ -198,6 +203,8 @@ def train(env_id: str | None = None, algo: str | None = None, timesteps: int | N
     zoo, kwargs = split_hyperparams(hp, int(np.prod(venv.action_space.shape)))
     gamma = float(kwargs.get("gamma", 0.99))
     eval_venv = make_vec(env_id, min(eval_episodes, 8), VALIDATION_SEED, vec, zoo["env_kwargs"])
+    if residual is not None:  # below VecNormalize: the baseline reads the env's own observations
+        venv, eval_venv = (ResidualVecEnv(v, *residual, env_id) for v in (venv, eval_venv))
     cls = algo_class(algo)
     if resume:
         if stats_path is not None:

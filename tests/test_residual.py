@@ -1,0 +1,107 @@
+"""Residual agents (trailer_gym.rl.residual): a baseline's action plus the agent's correction."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+pytest.importorskip("torch")
+
+from trailer_gym.rl import evaluation  # noqa: E402
+from trailer_gym.rl.baselines import make_baseline  # noqa: E402
+from trailer_gym.rl.residual import ResidualVecEnv, residual_settings  # noqa: E402
+from trailer_gym.rl.runs import RunError  # noqa: E402
+from trailer_gym.rl.sb3_vec_env import NativeVecEnv  # noqa: E402
+from trailer_gym.rl.training import train  # noqa: E402
+
+SPEED = "trailer_gym/TrailerSpeed-v0"
+DAMPER = "trailer_gym/TrailerHitchDamper-v0"
+
+
+@pytest.mark.parametrize("env_id, base", [(DAMPER, "lqr_nominal"), (SPEED, "sway_control")])
+def test_a_zero_correction_steps_exactly_as_the_baseline_across_episode_ends(env_id, base):
+    n, steps = 3, 70  # episodes of 50 steps: the second episode starts inside the run (a fresh latch)
+    plain = NativeVecEnv(env_id, n, max_episode_steps=50)
+    residual = ResidualVecEnv(NativeVecEnv(env_id, n, max_episode_steps=50), base, 0.5, env_id)
+    baseline = make_baseline(base, plain, env_id)
+    plain.seed(7)
+    residual.seed(7)
+    obs_p, obs_r = plain.reset(), residual.reset()
+    state, start, ends = None, np.ones(n, bool), 0
+    for _ in range(steps):
+        action, state = baseline.predict(obs_p, state=state, episode_start=start)
+        obs_p, rew_p, done_p, info_p = plain.step(action)
+        obs_r, rew_r, done_r, info_r = residual.step(np.zeros((n, 1), np.float32))
+        np.testing.assert_array_equal(obs_r, obs_p)
+        np.testing.assert_array_equal(rew_r, rew_p)
+        np.testing.assert_array_equal(done_r, done_p)
+        start = done_p
+        ends += int(done_p.sum())
+    assert ends >= n  # every member crossed an episode end
+
+
+def test_the_correction_is_scaled_added_and_clipped_to_the_action_range():
+    cfg = NativeVecEnv(DAMPER, 1).venv.task.config
+    span = cfg.c1_max - cfg.c1_min
+    # base "none" is action -1 (c1_min): +1 at scale 0.5 -> -0.5, a quarter of the way up; scale 2 -> +1 (c1_max)
+    for scale, correction, c1 in [(0.5, 1.0, cfg.c1_min + 0.25 * span), (2.0, 1.0, cfg.c1_max),
+                                  (2.0, -1.0, cfg.c1_min), (1.0, 0.0, cfg.c1_min)]:
+        env = ResidualVecEnv(NativeVecEnv(DAMPER, 2), "none", scale, DAMPER)
+        env.seed(3)
+        env.reset()
+        _, _, _, infos = env.step(np.full((2, 1), correction, np.float32))
+        assert [info["c1"] for info in infos] == pytest.approx([c1, c1], rel=1e-6), (scale, correction)
+
+
+@pytest.mark.parametrize("hp, match", [
+    ({"residual": "nope"}, "residual: must be a baseline name"),
+    ({"residual": 3}, "residual: must be a baseline name"),
+    ({"residual_scale": 0.5}, "residual_scale is given without residual"),
+    ({"residual": "on_off", "residual_scale": 0}, r"residual_scale: must be in \(0, 2\]"),
+    ({"residual": "on_off", "residual_scale": -1}, r"residual_scale: must be in \(0, 2\]"),
+    ({"residual": "on_off", "residual_scale": 2.5}, r"residual_scale: must be in \(0, 2\]"),
+    ({"residual": "on_off", "residual_scale": float("nan")}, r"residual_scale: must be in \(0, 2\]"),
+    ({"residual": "on_off", "residual_scale": "big"}, r"residual_scale: must be in \(0, 2\]"),
+])
+def test_bad_residual_hyperparameters_are_refused_by_name(hp, match):
+    with pytest.raises(ValueError, match=match):
+        residual_settings(hp)
+
+
+def test_residual_settings_default_scale_and_absence():
+    assert residual_settings({}) is None
+    assert residual_settings({"residual": "on_off"}) == ("on_off", 1.0)
+    assert residual_settings({"residual": "lqr_nominal", "residual_scale": "0.25"}) == ("lqr_nominal", 0.25)
+
+
+def test_a_residual_run_trains_and_evaluates_as_baseline_plus_its_correction(tmp_path):
+    from stable_baselines3 import SAC
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    hp = {"residual": "on_off", "residual_scale": 0.5, "learning_starts": 64, "batch_size": 32, "buffer_size": 1000,
+          "gradient_steps": 1, "normalize": "{'norm_obs': True, 'norm_reward': False}"}
+    with pytest.raises(ValueError, match="native vector env"):
+        train(DAMPER, "sac", timesteps=128, n_envs=2, vec="dummy", hyperparams=hp, run_dir=tmp_path / "dummy",
+              progress_bar=False, eval_freq=0)
+    assert not (tmp_path / "dummy").exists()  # refused before a run folder is made
+    run = train(DAMPER, "sac", timesteps=256, n_envs=2, seed=1, hyperparams=hp, run_dir=tmp_path / "run",
+                progress_bar=False, eval_freq=128, eval_episodes=2)
+    ctl = evaluation.ModelController(run / "model.zip")
+    env = NativeVecEnv(DAMPER, 4)
+    env.seed(20000)
+    raw = env.reset()
+    with pytest.raises(RunError, match="attach"):
+        ctl.predict(raw)
+    ctl.attach(env, DAMPER)
+    # the same action from plain SB3 + the on-off law, written out here
+    model = SAC.load(str(run / "model.zip"), device="cpu")
+    stats = VecNormalize.load(str(run / "vecnormalize.pkl"), env)
+    correction, _ = model.predict(stats.normalize_obs(raw), deterministic=True)
+    names = list(env.venv.task.obs_names)
+    u, u_d = raw[:, names.index("u")], raw[:, names.index("u_d")]
+    on_off = np.where(u * u_d > 0, 1.0, -1.0)[:, None]
+    action, _ = ctl.predict(raw)
+    np.testing.assert_allclose(action, np.clip(on_off + 0.5 * correction, -1, 1), rtol=1e-6, atol=1e-6)
+    ro, _ = evaluation.rollout(DAMPER, str(run), [20000, 20001])
+    assert np.isfinite(ro.returns).all() and (ro.length > 0).all()
