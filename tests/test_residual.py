@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import yaml
 
 pytest.importorskip("stable_baselines3")
 pytest.importorskip("torch")
 
 from trailer_gym.rl import evaluation  # noqa: E402
 from trailer_gym.rl.baselines import make_baseline  # noqa: E402
+from trailer_gym.rl.report import collect  # noqa: E402
 from trailer_gym.rl.residual import ResidualVecEnv, residual_settings  # noqa: E402
 from trailer_gym.rl.runs import RunError  # noqa: E402
 from trailer_gym.rl.sb3_vec_env import NativeVecEnv  # noqa: E402
@@ -105,3 +107,7 @@ def test_a_residual_run_trains_and_evaluates_as_baseline_plus_its_correction(tmp
     np.testing.assert_allclose(action, np.clip(on_off + 0.5 * correction, -1, 1), rtol=1e-6, atol=1e-6)
     ro, _ = evaluation.rollout(DAMPER, str(run), [20000, 20001])
     assert np.isfinite(ro.returns).all() and (ro.length > 0).all()
+    summary = collect(DAMPER, f"res={run}", results=tmp_path / "results", seeds=[20000, 20001])
+    written = yaml.safe_load(summary.with_suffix(".config.yml").read_text())
+    assert written["kind"] == "agent" and "what its base on_off knows (observation u, u_d" in written["knows"]
+    assert written["trained_config"]["hyperparams"]["residual"] == "on_off"

@@ -93,6 +93,9 @@ def collect(env_id: str, spec: str, results: str | Path = "agents/results", run_
               "knows": KNOWS.get(target, "the observation (a trained policy)" if not baseline else "nothing"),
               "env_kwargs": env_kwargs or {}, "label": getattr(ctl, "name", name)}
     if not baseline:
+        if ctl.residual_settings is not None:
+            base = ctl.residual_settings[0]
+            config["knows"] = f"the observation + what its base {base} knows ({KNOWS.get(base, 'nothing')}): a residual policy"
         config["model"] = str(target)
         config["trained_config"] = getattr(ctl, "config", {}) or {}
     return write_run(results, env_id, name, run_seed, seeds, ro.returns, ro.failed, ro.causes, m, config)
