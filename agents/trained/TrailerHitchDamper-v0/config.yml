@@ -1,6 +1,6 @@
 env_id: trailer_gym/TrailerHitchDamper-v0
 algo: sac
-seed: 8
+seed: 1
 vec: native
 n_timesteps: 105000
 n_envs: 8
@@ -24,6 +24,8 @@ hyperparams:
   gradient_steps: 2
   ent_coef: auto_0.01
   policy_kwargs: dict(log_std_init=-1.0, net_arch=[256, 256])
+  residual: lqr_nominal
+  residual_scale: 0.5
 versions:
   trailer_gym: 0.1.0
   stable_baselines3: 2.9.2
