@@ -98,6 +98,16 @@ def test_a_penalty_agent_gets_its_gap_to_the_oracle_as_a_ratio(tmp_path):
     assert "sac's IQM penalty is 2.00 times lqr_oracle's" in text
 
 
+def test_more_controllers_than_ten_colours_still_get_their_figures(tmp_path):
+    env = "TrailerHitchDamper-v0"
+    rng = np.random.default_rng(3)
+    for i in range(12):  # the damper has 13 rows
+        _write(tmp_path / "res", env, f"c{i}", 0, rng.normal(-3.0 - i, 0.5, N))
+    report.main(["--results", str(tmp_path / "res"), "--out", str(tmp_path / "out"), "--reps", "20",
+                 "--poi-reps", "10"])
+    assert (tmp_path / "out" / f"{env}_profile.png").stat().st_size > 0
+
+
 def test_envs_reported_in_worker_processes_give_the_same_report(tmp_path):
     rng = np.random.default_rng(5)
     for env in ("TrailerSpeed-v0", "SuitcaseSpeed-v0"):

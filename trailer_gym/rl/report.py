@@ -270,7 +270,7 @@ def report_env(env: str, controllers: dict[str, list[dict]], out: Path, reps: in
     taus = np.linspace(np.nanmin(allv), np.nanmax(allv), 81)
     prof, prof_ci = library.create_performance_profile(scores, taus, reps=reps)
     fig, ax = plt.subplots(figsize=(6, 4))
-    colors = dict(zip(names, plt.cm.tab10.colors))
+    colors = {n: plt.cm.tab20(i % 20) for i, n in enumerate(names)}  # tab10 alone runs out at 11 controllers
     plot_utils.plot_performance_profiles(prof, taus, performance_profile_cis=prof_ci, xlabel=r"return $\tau$",
                                          ax=ax, colors=colors)
     from matplotlib.lines import Line2D
