@@ -108,6 +108,24 @@ def test_more_controllers_than_ten_colours_still_get_their_figures(tmp_path):
     assert (tmp_path / "out" / f"{env}_profile.png").stat().st_size > 0
 
 
+def test_figures_leave_out_an_uncontrolled_row_that_would_squeeze_the_others(tmp_path):
+    env = "TrailerHitchDamper-v0"
+    rng = np.random.default_rng(4)
+    lqr, on_off = rng.normal(-2.5, 0.3, (1, N)), rng.normal(-3.0, 0.3, (1, N))  # the others span about 2
+    far, near = np.full((1, N), -5700.0), np.full((1, N), -4.0)
+    scores = {"lqr_nominal": lqr, "on_off": on_off}
+    point = {n: report.iqm(v) for n, v in scores.items()}
+    assert report.shown_in_figures({**scores, "none": far}, {**point, "none": -5700.0}) == ["lqr_nominal", "on_off"]
+    assert report.shown_in_figures({**scores, "none": near}, {**point, "none": -4.0})[-1] == "none"  # in range: kept
+    assert report.shown_in_figures(scores, point) == ["lqr_nominal", "on_off"]
+    for name, v in (("lqr_nominal", lqr), ("on_off", on_off), ("none", far)):
+        _write(tmp_path / "res", env, name, 0, v[0])
+    text = report.main(["--results", str(tmp_path / "res"), "--out", str(tmp_path / "out"), "--reps", "20",
+                        "--poi-reps", "10"])
+    assert "| none | baseline | 1 | -5700" in text  # the table keeps it
+    assert "The figures leave out none (IQM -5700)" in text
+
+
 def test_envs_reported_in_worker_processes_give_the_same_report(tmp_path):
     rng = np.random.default_rng(5)
     for env in ("TrailerSpeed-v0", "SuitcaseSpeed-v0"):

@@ -187,6 +187,20 @@ def _fmt(x: float) -> str:
     return "n/a" if not math.isfinite(x) else f"{x:.4g}"
 
 
+def shown_in_figures(scores: dict[str, np.ndarray], point: dict[str, float]) -> list[str]:
+    """The controllers the figures draw: all but ``none`` (the uncontrolled vehicle) where its IQM lies
+    farther outside the others' score range than that range is wide. Drawn, it would squeeze every
+    other curve into a sliver of the axis (on the damper: IQM about -5700, the other controllers' episodes between -27 and 0);
+    the tables keep it."""
+    others = [n for n in scores if n != "none"]
+    if "none" not in scores or not others:
+        return list(scores)
+    pooled = np.concatenate([np.asarray(scores[n], float).ravel() for n in others])
+    lo, hi = float(np.nanmin(pooled)), float(np.nanmax(pooled))
+    outside = max(lo - point["none"], point["none"] - hi, 0.0)
+    return others if outside > hi - lo else list(scores)
+
+
 def report_env(env: str, controllers: dict[str, list[dict]], out: Path, reps: int = 2_000,
                poi_reps: int = 200) -> dict:
     """The markdown table and the figures of one env; returns the numbers."""
@@ -248,6 +262,10 @@ def report_env(env: str, controllers: dict[str, list[dict]], out: Path, reps: in
               "probability of improvement per episode (Mann-Whitney over runs), averaged over episodes. "
               "A deterministic baseline is one run; oracle rows know the true vehicle and get no "
               "improvement column."]
+    names = shown_in_figures(scores, point)
+    for n in (n for n in scores if n not in names):
+        lines += ["", f"The figures leave out {n} (IQM {_fmt(point[n])}): it lies farther outside the other "
+                  "controllers' returns than their range is wide."]
     text = "\n".join(lines) + "\n"
     out.mkdir(parents=True, exist_ok=True)
     (out / f"{env}.md").write_text(text)
@@ -258,7 +276,6 @@ def report_env(env: str, controllers: dict[str, list[dict]], out: Path, reps: in
         for name, r in rows.items():
             w.writerow([name] + [r[k] for k in keys])
 
-    names = list(scores)
     point_arr = {n: np.array([point[n]]) for n in names}
     ci_arr = {n: np.array([[ci[n][0]], [ci[n][1]]]) for n in names}
     fig, axes = plot_utils.plot_interval_estimates(point_arr, ci_arr, metric_names=["IQM return"],
@@ -266,9 +283,9 @@ def report_env(env: str, controllers: dict[str, list[dict]], out: Path, reps: in
                                                    subfigure_width=4.0, row_height=0.5)
     fig.savefig(out / f"{env}_iqm.png", dpi=110, bbox_inches="tight")
     plt.close(fig)
-    allv = np.concatenate([v.ravel() for v in scores.values()])
+    allv = np.concatenate([scores[n].ravel() for n in names])
     taus = np.linspace(np.nanmin(allv), np.nanmax(allv), 81)
-    prof, prof_ci = library.create_performance_profile(scores, taus, reps=reps)
+    prof, prof_ci = library.create_performance_profile({n: scores[n] for n in names}, taus, reps=reps)
     fig, ax = plt.subplots(figsize=(6, 4))
     colors = {n: plt.cm.tab20(i % 20) for i, n in enumerate(names)}  # tab10 alone runs out at 11 controllers
     plot_utils.plot_performance_profiles(prof, taus, performance_profile_cis=prof_ci, xlabel=r"return $\tau$",
