@@ -190,12 +190,12 @@ def _fmt(x: float) -> str:
 def shown_in_figures(scores: dict[str, np.ndarray], point: dict[str, float]) -> list[str]:
     """The controllers the figures draw: all but ``none`` (the uncontrolled vehicle) where its IQM lies
     farther outside the others' score range than that range is wide. Drawn, it would squeeze every
-    other curve into a sliver of the axis (on the damper: IQM about -5700, the other controllers' episodes between -27 and 0);
-    the tables keep it."""
+    other curve into a sliver of the axis (on the damper: IQM about -5700, the other controllers'
+    episodes between -27 and 0); the tables keep it."""
     others = [n for n in scores if n != "none"]
     if "none" not in scores or not others:
         return list(scores)
-    pooled = np.concatenate([np.asarray(scores[n], float).ravel() for n in others])
+    pooled = np.concatenate([scores[n].ravel() for n in others])
     lo, hi = float(np.nanmin(pooled)), float(np.nanmax(pooled))
     outside = max(lo - point["none"], point["none"] - hi, 0.0)
     return others if outside > hi - lo else list(scores)
