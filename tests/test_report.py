@@ -30,6 +30,15 @@ def test_iqm_of_known_data_and_its_interval_contains_it():
     assert ci["b"][1] < ci["a"][0]  # separated distributions give disjoint intervals
 
 
+def test_a_controllers_iqm_interval_does_not_depend_on_the_other_rows():
+    rng = np.random.default_rng(2)
+    a, b = rng.normal(10, 2, size=(3, 40)), rng.normal(0, 1, size=(1, 40))
+    _, alone = report.iqm_intervals({"b": b}, reps=300)
+    _, beside = report.iqm_intervals({"a": a, "b": b}, reps=300)
+    _, before = report.iqm_intervals({"b": b, "a": a}, reps=300)
+    assert alone["b"] == beside["b"] == before["b"]
+
+
 def test_probability_of_improvement():
     rng = np.random.default_rng(1)
     y = rng.normal(0, 1, size=(3, 30))

@@ -157,16 +157,20 @@ def iqm(scores: np.ndarray) -> float:
 
 
 def iqm_intervals(score_dict: dict[str, np.ndarray], reps: int = 2_000, seed: int = 0):
-    """{name: IQM}, {name: (low, high)}: rliable's stratified bootstrap over runs and episodes."""
+    """{name: IQM}, {name: (low, high)}: rliable's stratified bootstrap over runs and episodes.
+
+    Each controller draws from its own generator, seeded alike, so that its interval depends on its
+    scores only (one shared stream would shift every later row's interval when a row is added)."""
     from rliable import library, metrics
 
-    np.random.seed(seed)  # rliable's StratifiedBootstrap draws from numpy's global generator
-    point, ci = library.get_interval_estimates(
-        {k: np.asarray(v, float) for k, v in score_dict.items()},
-        lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps, task_bootstrap=True,
-        random_state=np.random.RandomState(seed))
-    return ({k: float(v[0]) for k, v in point.items()},
-            {k: (float(v[0, 0]), float(v[1, 0])) for k, v in ci.items()})
+    point, ci = {}, {}
+    for name, scores in score_dict.items():
+        np.random.seed(seed)  # rliable's StratifiedBootstrap draws from numpy's global generator
+        p, c = library.get_interval_estimates(
+            {name: np.asarray(scores, float)}, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps,
+            task_bootstrap=True, random_state=np.random.RandomState(seed))
+        point[name], ci[name] = float(p[name][0]), (float(c[name][0, 0]), float(c[name][1, 0]))
+    return point, ci
 
 
 def improvement(x: np.ndarray, y: np.ndarray, reps: int = 200, seed: int = 0) -> tuple[float, float, float]:
