@@ -4,12 +4,12 @@ run_seed: 1
 episodes: 100
 first_seed: 20000
 last_seed: 20099
-spec: sac_penalty1000_val64=runs/sweeps/sac_penalty1000_val64_SuitcaseSpeed-v0_seeds0-2/runs/sac_SuitcaseSpeed-v0_s1
+spec: sac_penalty1000_val64=runs/sweeps/suit_sac_pen_val64_s12/runs/sac_SuitcaseSpeed-v0_s1
 kind: agent
 knows: the observation (a trained policy)
 env_kwargs: {}
 label: sac_penalty1000_val64
-model: runs/sweeps/sac_penalty1000_val64_SuitcaseSpeed-v0_seeds0-2/runs/sac_SuitcaseSpeed-v0_s1
+model: runs/sweeps/suit_sac_pen_val64_s12/runs/sac_SuitcaseSpeed-v0_s1
 trained_config:
   env_id: trailer_gym/SuitcaseSpeed-v0
   algo: sac
@@ -20,7 +20,7 @@ trained_config:
   eval_freq: 12500
   eval_episodes: 64
   eval_seed: 10000
-  checkpoint_freq: 1000000
+  checkpoint_freq: 50000
   resume: null
   hyperparams:
     n_envs: 8
