@@ -48,6 +48,19 @@ def test_probability_of_improvement():
     assert p == pytest.approx(0.5) and lo <= 0.5 <= hi
 
 
+@pytest.mark.parametrize("runs_x, runs_y", [(1, 1), (10, 1), (3, 10), (4, 4)])
+def test_vectorised_probability_of_improvement_equals_rliables(runs_x, runs_y):
+    from rliable import metrics
+
+    rng = np.random.default_rng(runs_x * 10 + runs_y)
+    x = rng.integers(0, 4, size=(runs_x, 30)).astype(float)  # few values: many ties within and across
+    y = rng.integers(0, 4, size=(runs_y, 30)).astype(float)
+    y[:, :3] = x[0, :3]  # tasks where the two agree exactly (rliable's 0.5 branch when runs_x == runs_y == 1)
+    assert report.probability_of_improvement(x, y) == pytest.approx(metrics.probability_of_improvement(x, y),
+                                                                    abs=1e-12)
+    assert report.probability_of_improvement(x, x) == 0.5
+
+
 def test_wilson_and_protocol_blocks():
     lo, hi = protocol.wilson(0, 100)
     assert lo == 0.0 and hi == pytest.approx(0.0370, abs=2e-4)

@@ -173,13 +173,26 @@ def iqm_intervals(score_dict: dict[str, np.ndarray], reps: int = 2_000, seed: in
     return point, ci
 
 
+def probability_of_improvement(scores_x: np.ndarray, scores_y: np.ndarray) -> float:
+    """rliable's ``metrics.probability_of_improvement``, vectorised: per task (column) the Mann-Whitney
+    U of X's runs over Y's divided by the number of run pairs, i.e. P(X > Y) with ties counted 1/2,
+    averaged over tasks (NaN where a score is NaN, as scipy's). The library calls scipy's
+    ``mannwhitneyu`` once per task and bootstrap draw: nine tenths of the report's time."""
+    x, y = np.asarray(scores_x, float), np.asarray(scores_y, float)
+    if np.isnan(x).any() or np.isnan(y).any():
+        return math.nan
+    xi, yk = x[:, None, :], y[None, :, :]  # (runs_x, runs_y, tasks)
+    per_task = ((xi > yk).sum(axis=(0, 1)) + 0.5 * (xi == yk).sum(axis=(0, 1))) / (x.shape[0] * y.shape[0])
+    return float(np.mean(per_task))
+
+
 def improvement(x: np.ndarray, y: np.ndarray, reps: int = 200, seed: int = 0) -> tuple[float, float, float]:
-    """Probability of improvement P(X > Y) (ties count 1/2) and its 95 % interval (rliable)."""
-    from rliable import library, metrics
+    """Probability of improvement P(X > Y) (ties count 1/2) and its 95 % interval (rliable's bootstrap)."""
+    from rliable import library
 
     np.random.seed(seed)
     point, ci = library.get_interval_estimates({"x,y": [np.asarray(x, float), np.asarray(y, float)]},
-                                               metrics.probability_of_improvement, reps=reps,
+                                               probability_of_improvement, reps=reps,
                                                random_state=np.random.RandomState(seed))
     p = float(np.asarray(point["x,y"]).reshape(-1)[0])
     lo, hi = (float(v) for v in np.asarray(ci["x,y"]).reshape(-1)[:2])
