@@ -13,8 +13,9 @@ The report, per env: IQM of the return with its 95 % stratified-bootstrap interv
 (``rliable.library.get_interval_estimates``), the failure rate over all run x episode pairs with
 its Wilson interval, and the probability of improvement of each agent over each non-oracle
 baseline (``rliable.metrics.probability_of_improvement``, computed by the vectorised twin
-``probability_of_improvement`` below; interval by rliable's independent stratified bootstrap); figures: the IQM intervals and the return performance profiles
-(``library.create_performance_profile``, ``plot_utils``).
+``probability_of_improvement`` below; interval by rliable's independent stratified bootstrap);
+figures: the IQM intervals and the return performance profiles (``library.create_performance_profile``,
+``plot_utils``).
 
 rliable's axes: rows are runs (training seeds; a deterministic baseline is a single run), columns
 are the test episodes, treated as rliable's tasks (the same seeds for every controller). The IQM
