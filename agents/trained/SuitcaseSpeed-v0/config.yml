@@ -1,8 +1,8 @@
 env_id: trailer_gym/SuitcaseSpeed-v0
 algo: sac
-seed: 3
+seed: 6
 vec: native
-n_timesteps: 100000
+n_timesteps: 200000
 n_envs: 8
 eval_freq: 12500
 eval_episodes: 64
@@ -11,7 +11,7 @@ checkpoint_freq: 50000
 resume: null
 hyperparams:
   n_envs: 8
-  n_timesteps: 100000
+  n_timesteps: 200000
   policy: MlpPolicy
   normalize: '{''norm_obs'': True, ''norm_reward'': False}'
   learning_rate: 0.001
