@@ -63,6 +63,7 @@ class SuitcaseTaskConfig:
     domain_randomization: bool = False  # draw the case per episode from SUITCASE_RANGES (docs/suitcase.md#realistic-suitcases)
     sensor_noise: float = 0.0  # multiple of SENSOR_NOISE added to the observations (0: exact; realistic id: 1)
     actuator_lag: float = 0.0  # [s] first-order lag of the walker's pace (0: instant; realistic id: 0.2)
+    observe_distance: bool = False  # append the distance walked (an odometer): the only sign that the bump is behind
 
     def __post_init__(self):
         one_of("obs_mode", self.obs_mode, ("full", "sensors"))
@@ -74,6 +75,7 @@ class SuitcaseTaskConfig:
             real(name, getattr(self, name), 0.0, None)
         integer("substeps", self.substeps, 1)
         boolean("domain_randomization", self.domain_randomization)
+        boolean("observe_distance", self.observe_distance)
         real("sensor_noise", self.sensor_noise, 0.0, 100.0, unit="(multiple of SENSOR_NOISE)")
         real("actuator_lag", self.actuator_lag, 0.0, 10.0, unit="s")
         for name in ("desired_speed", "obstacle_diameter", "obstacle_distance"):
@@ -161,15 +163,16 @@ QUATERNION, HAND_X, SPEED, HAND_Y = slice(0, 4), 7, 8, 9
 OBSERVABLE_NAMES = ("psi", "theta", "phi", "omega_x", "omega_y", "omega_z", "load_right", "load_left")
 OB = enum.IntEnum("SuitcaseObservable", OBSERVABLE_NAMES, start=0)
 ANGLES, NORMAL_LOADS = slice(0, 3), slice(6, 8)
-RAW_COLUMNS = ("psi", "theta", "phi", "omega_x", "omega_y", "omega_z", "v", "v_des", "right_down", "left_down", "accel")
+RAW_COLUMNS = ("psi", "theta", "phi", "omega_x", "omega_y", "omega_z", "v", "v_des", "right_down", "left_down", "accel",
+               "distance")
 # White-noise standard deviation at sensor_noise = 1 (SI units; phone-grade MEMS gyro and accelerometer, an
 # attitude estimate, a wheel-speed count at 20 Hz; docs/suitcase.md#realistic-suitcases)
 SENSOR_NOISE = {"psi": 0.005, "theta": 0.005, "phi": 0.005, "omega_x": 0.002, "omega_y": 0.002, "omega_z": 0.002,
-                "v": 0.05, "v_des": 0.0, "right_down": 0.0, "left_down": 0.0, "accel": 0.05}
+                "v": 0.05, "v_des": 0.0, "right_down": 0.0, "left_down": 0.0, "accel": 0.05, "distance": 0.02}
 
 
 @numba.njit(cache=True)
-def _fill_observations(obs, Y, v_des, accel, modes, pitch0, index, scale, bound, out):
+def _fill_observations(obs, Y, v_des, accel, modes, pitch0, x0, index, scale, bound, out):
     """out[j, i] = RAW_COLUMNS[index[i]] / scale[i], finite and clipped to +-bound."""
     for j in range(Y.shape[0]):
         for i in range(index.shape[0]):
@@ -182,6 +185,8 @@ def _fill_observations(obs, Y, v_des, accel, modes, pitch0, index, scale, bound,
                 value = v_des[j]
             elif k == 10:
                 value = accel[j]
+            elif k == 11:
+                value = Y[j, 7] - x0[j]  # HAND_X since the episode's start
             else:
                 value = float((modes[j] >> (k - 8)) & 1)
             value /= scale[i]
@@ -196,13 +201,14 @@ class SuitcaseTask:
     OBS_FULL = ("psi", "theta", "phi", "omega_x", "omega_y", "omega_z", "v", "v_des", "right_down", "left_down")
     OBS_SENSORS = ("omega_x", "omega_z", "phi", "psi", "v", "v_des")
     SCALES = {"psi": 0.2, "theta": 0.2, "phi": 0.2, "omega_x": 2.0, "omega_y": 2.0, "omega_z": 2.0, "v": 1.0,
-              "v_des": 1.0, "right_down": 1.0, "left_down": 1.0, "accel": 1.0}
+              "v_des": 1.0, "right_down": 1.0, "left_down": 1.0, "accel": 1.0, "distance": 10.0}
 
     def __init__(self, config: SuitcaseTaskConfig, n: int):
         self.config, self.n = config, n
         self.vehicles = [config.vehicle] * n  # each member's episode case
         self.params = np.tile(config.vehicle.to_array(), (n, 1))  # per member: drawn with domain_randomization
         self._pitch0 = np.full(n, config.vehicle.pitch0)
+        self._start_x = np.zeros(n)  # HAND_X at the episode's start (the odometer's zero)
         self.Y = np.tile(suitcase_initial_state(config.vehicle, config.desired_speed.low), (n, 1))
         self.modes = np.full(n, S.BOTH, dtype=np.int64)
         self.times = np.zeros(n)
@@ -221,6 +227,7 @@ class SuitcaseTask:
         self.episode = [dict() for _ in range(n)]
         names = self.OBS_FULL if config.obs_mode == "full" else self.OBS_SENSORS
         names += ("accel",) if config.actuator_lag > 0 else ()  # a lagged pace: its acceleration is state
+        names += ("distance",) if config.observe_distance else ()
         self.obs_names = names
         self._scales = np.array([self.SCALES[k] for k in names])
         raw = {name: i for i, name in enumerate(RAW_COLUMNS)}
@@ -240,7 +247,8 @@ class SuitcaseTask:
 
     def observe(self) -> np.ndarray:
         out = np.empty((self.n, len(self._obs_index)), dtype=np.float32)
-        _fill_observations(self.observables, self.Y, self.v_des, self.accel, self.modes, self._pitch0, self._obs_index,
+        _fill_observations(self.observables, self.Y, self.v_des, self.accel, self.modes, self._pitch0, self._start_x,
+                           self._obs_index,
                            self._scales, OBS_BOUND, out)
         return self._noise.add(out, OBS_BOUND)
 
@@ -269,7 +277,7 @@ class SuitcaseTask:
             self.Y[i] = suitcase_initial_state(vehicle, v0, lift=lift)
         except ValueError as err:
             raise ValueError(f"reset option {err}") from None
-        self.params[i], self._pitch0[i] = vehicle.to_array(), vehicle.pitch0
+        self.params[i], self._pitch0[i], self._start_x[i] = vehicle.to_array(), vehicle.pitch0, self.Y[i, HAND_X]
         self.O[i] = SuitcaseObstacle(d0, side, distance).to_array(vehicle) if d0 > 0 else NO_OBSTACLE
         touching = S.touching_wheels(self.Y[i], self.params[i], self.O[i])
         self.modes[i] = S.consistent_mode(self.Y[i], touching, 0.0, 0.0, self.params[i], self.O[i])[0]
