@@ -227,6 +227,8 @@ ROWS += [
      r"^obs_mode must be a str"),
     ("trailer range given a string", lambda: gym.make("trailer_gym/TrailerSpeed-v0", load_height="high"), TypeError,
      r"^load_height must be a number or a \(low, high\) pair"),
+    ("suitcase odometer given a string", make(observe_distance="yes"), TypeError,
+     r"^observe_distance must be a bool \(True or False\), got 'yes'"),
 ]
 
 

@@ -108,6 +108,25 @@ def test_report_command_writes_tables_and_figures(tmp_path):
         report.main(["--results", str(tmp_path / "bad"), "--out", str(tmp_path / "o2"), "--reps", "50"])
 
 
+def test_a_baseline_that_observes_more_is_compared_only_with_agents_that_observe_as_much(tmp_path):
+    env, res = "SuitcaseSpeed-v0", tmp_path / "res"
+    for s in range(3):
+        _write(res, env, "blind", s, np.full(N, 300.0), kind="agent")
+        report.write_run(res, env, "sighted", s, SEEDS, np.full(N, 500.0), np.zeros(N, bool), [""] * N,
+                         {m: np.zeros(N) for m in report.METRICS},
+                         {"kind": "agent", "env_kwargs": {"observe_distance": True}})
+    _write(res, env, "careful", 0, np.full(N, 150.0))
+    report.write_run(res, env, "careful_then_fast", 0, SEEDS, np.full(N, 440.0), np.zeros(N, bool), [""] * N,
+                     {m: np.zeros(N) for m in report.METRICS},
+                     {"kind": "baseline", "env_kwargs": {"observe_distance": True}})
+    text = report.main(["--results", str(res), "--out", str(tmp_path / "out"), "--reps", "50", "--poi-reps", "10"])
+    assert "| blind | careful | 1.000" in text and "| blind | careful_then_fast |" not in text
+    assert "| sighted | careful | 1.000" in text and "| sighted | careful_then_fast | 1.000" in text
+    assert "**blind: beats every baseline**" in text  # of those it is fairly compared with
+    assert "compared only with the agents whose test episodes ran with the same env settings: " \
+           "careful_then_fast ({'observe_distance': True})." in text
+
+
 def test_a_penalty_agent_gets_its_gap_to_the_oracle_as_a_ratio(tmp_path):
     env = "TrailerHitchDamper-v0"
     for s in range(3):

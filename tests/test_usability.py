@@ -141,6 +141,11 @@ def test_evaluate_refuses_an_obs_mode_the_model_was_not_trained_for(tmp_path, ca
                          "--no-plots", "--out", str(tmp_path), "--env-kwargs", "{obs_mode: sensors}"])
     err = capsys.readouterr().err
     assert exc.value.code == 2 and "obs_mode 'full'" in err and "'sensors'" in err and "(10,)" in err, err
+    with pytest.raises(SystemExit) as exc:  # the suitcase's odometer: one more entry
+        evaluation.main(["--env", "SuitcaseSpeed-v0", "--model", str(TRAINED / "SuitcaseSpeed-v0"), "--episodes", "1",
+                         "--no-plots", "--out", str(tmp_path), "--env-kwargs", "{observe_distance: true}"])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and "observe_distance False" in err and "observe_distance True" in err, err
     with pytest.raises(SystemExit):
         evaluation.main(["--env", "SuitcaseSpeed-v0", "--model", str(TRAINED / "TrailerSpeed-v0"), "--episodes", "1",
                          "--no-plots", "--out", str(tmp_path)])

@@ -50,6 +50,9 @@ class SuitcaseSpeedEnv(TaskEnv):
     angular velocity x, y, z (rad/s, 2), walking speed v and desired speed (m/s, 1), right / left wheel
     on the ground (0 or 1). `obs_mode="sensors"` (k = 6): the gyro's roll and yaw rates (body x, z;
     rad/s, 2), roll and handle yaw angles (rad, 0.2), speed and desired speed (m/s, 1).
+    `observe_distance=True` appends the distance walked since the start (m, 10; an odometer, k + 1).
+    Without it no entry tells whether the bump is still ahead: the case rolls straight and level
+    before the bump and after it, so a policy without memory cannot know when it may speed up.
 
     ## Rewards
 
@@ -91,7 +94,8 @@ class SuitcaseSpeedEnv(TaskEnv):
     `obstacle_distance` (>= 0 m) (each a (low, high) pair or one number), `control_dt` (> 0 s),
     `substeps` (an integer >= 1, with control_dt / substeps <= `simulate_suitcase`'s step limit
     `max_step(vehicle)`, 25 ms for the default case), `max_accel`, `max_brake`, `min_speed`,
-    `roll_ref`, `yaw_rate_ref` (> 0), `speed_margin`, reward weights, `termination_penalty` (>= 0).
+    `roll_ref`, `yaw_rate_ref` (> 0), `speed_margin`, reward weights, `termination_penalty` (>= 0),
+    `observe_distance` (a bool).
     Wrong types (a string for a number, 2.5 for an integer) raise TypeError, out-of-range values
     (NaN included) ValueError, both naming the argument. The vector env also takes `num_envs` (an
     integer >= 1) and `max_episode_steps` (None: 400, else an integer >= 1).
@@ -129,7 +133,9 @@ class SuitcaseSpeedRealisticEnv(TaskEnv):
 
     `Box(-100, 100, (7,), float32)`: the six sensor entries of `SuitcaseSpeed-v0` (roll and yaw
     rates, roll and handle yaw angles, speed, desired speed) plus the walking acceleration (m/s^2,
-    scale 1; the lagged pace's state), each with its noise.
+    scale 1; the lagged pace's state), each with its noise; `observe_distance=True` appends the
+    odometer (m, 10; noise 0.02 m, drawn with the others, so the other entries' noise differs from
+    the env without it).
 
     ## Rewards, Starting state, Episode end
 

@@ -30,6 +30,9 @@ lqr_nominal         TrailerHitchDamper      full obs + the nominal vehicle (gain
 lqr_oracle, lqr     TrailerHitchDamper      full obs + the episode's TRUE vehicle (oracle; ``lqr`` is
                                             the former public name, an alias)
 slow, careful       SuitcaseSpeed           obs omega_x, v
+careful_then_fast   SuitcaseSpeed with      obs distance, omega_x, v + the farthest bump of the scenario
+                    ``observe_distance``    (config obstacle_distance): at most 1.1 m/s until past it
+                                            and calm, then the top speed
 ==================  ======================  ==========================================================
 """
 
@@ -200,6 +203,24 @@ class CarefulWalk(Baseline):
 
     def act(self, raw, latch):
         return np.where(self.col(raw, "v") > self.target, -1.0, 0.0), latch
+
+
+class CarefulThenFast(CarefulWalk):
+    """Suitcase with the odometer (``observe_distance``): walk at ``target`` until past the farthest bump
+    the scenario draws and calm, then at the top speed v_des + speed_margin (latched). ``target`` 1.1 m/s
+    is tuned on ``protocol.TUNING_SEEDS`` (agents/results/README.md)."""
+
+    name = "careful_then_fast"
+
+    def __init__(self, task, target: float = 1.1, calm: float = 0.3):
+        super().__init__(task, target)
+        self.past = task.config.obstacle_distance.high  # [m] no bump is drawn beyond it
+        self.calm = calm  # [rad/s] |omega_x| below which the case is taken as resting on both wheels
+
+    def act(self, raw, latch):
+        latch = latch | ((self.col(raw, "distance") > self.past) & (np.abs(self.col(raw, "omega_x")) < self.calm))
+        careful, _ = super().act(raw, latch)
+        return np.where(latch, 1.0, careful), latch
 
 
 def c1_to_action(task, c1: np.ndarray | float) -> np.ndarray:
@@ -431,6 +452,8 @@ def make_baseline(name: str, env: Any, env_id: str | None = None) -> Baseline:
         return b
     if name == "careful":
         return CarefulWalk(task)
+    if name == "careful_then_fast":
+        return CarefulThenFast(task)
     raise ValueError(f"unknown baseline {name!r}; valid: {', '.join(sorted(BASELINE_NAMES))} or constant:<c1 N s/m>")
 
 
@@ -444,7 +467,7 @@ BENCHMARK_BASELINES = {
     "trailer_gym/TrailerSpeed-v0": ["none", "brake", "sway_control"],
     "trailer_gym/TrailerHitchDamper-v0": ["none", "best_constant", "on_off", "skyhook", "groundhook", "lqr_nominal",
                                           "lqr_oracle"],
-    "trailer_gym/SuitcaseSpeed-v0": ["none", "slow", "careful"],
+    "trailer_gym/SuitcaseSpeed-v0": ["none", "slow", "careful", "careful_then_fast"],
 }
 KNOWS = {
     "none": "nothing: holds the speed (damper: c1 = c1_min)",
@@ -461,6 +484,9 @@ KNOWS = {
     "lqr": "alias of lqr_oracle (the episode's TRUE vehicle: an oracle)",
     "slow": "observation omega_x, v: slows to 0.6 m/s once |omega_x| > 1 rad/s, latched",
     "careful": "observation v: walks at 0.6 m/s throughout",
+    "careful_then_fast": "observation distance (observe_distance=True), omega_x, v + the scenario's farthest bump "
+                         "(obstacle_distance): at most 1.1 m/s until past it and |omega_x| < 0.3 rad/s, then top "
+                         "speed (tuned on seeds 0-31)",
 }
 ORACLES = {"lqr", "lqr_oracle"}
 BASELINE_NAMES = set(KNOWS)

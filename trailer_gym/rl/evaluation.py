@@ -104,15 +104,19 @@ class ModelController:
             env_kwargs = parse_literal(env_kwargs) or {}
         expected_mode = env_kwargs.get("obs_mode", default_obs_mode(trained_id or env_id)) if self.config else None
         task = getattr(env, "task", None) or getattr(getattr(env, "unwrapped", None), "task", None)
-        mode = getattr(getattr(task, "config", None), "obs_mode", None)
+        config = getattr(task, "config", None)
+        mode = getattr(config, "obs_mode", None)
+        odometer, expected_odometer = getattr(config, "observe_distance", False), env_kwargs.get("observe_distance", False)
         space = getattr(env, "single_observation_space", None) or env.observation_space
         model_shape = tuple(self.model.observation_space.shape)
         if (expected_mode is not None and mode is not None and expected_mode != mode) or \
-                tuple(space.shape) != model_shape:
+                odometer != expected_odometer or tuple(space.shape) != model_shape:
             expected = expected_mode or "the one giving observations of shape " + str(model_shape)
-            raise RunError(f"model {self.name} was trained with obs_mode {expected!r} (observations of shape "
-                           f"{model_shape}), but the env has obs_mode {mode!r} (shape {tuple(space.shape)}): "
-                           f"evaluate it with --env-kwargs '{{obs_mode: {expected_mode or 'full'}}}'")
+            hint = f"obs_mode: {expected_mode or 'full'}" + (", observe_distance: true" if expected_odometer else "")
+            raise RunError(f"model {self.name} was trained with obs_mode {expected!r}, observe_distance "
+                           f"{expected_odometer} (observations of shape {model_shape}), but the env has obs_mode "
+                           f"{mode!r}, observe_distance {odometer} (shape {tuple(space.shape)}): evaluate it with "
+                           f"--env-kwargs '{{{hint}}}'")
 
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
         """The model's action; a residual agent's (config ``residual``): its baseline's plus the

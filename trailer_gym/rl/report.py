@@ -141,6 +141,13 @@ def score_matrix(runs: list[dict], key: str = "return") -> tuple[np.ndarray, np.
     return np.stack([r[key] for r in runs]).astype(float), seeds
 
 
+def observes_at_least(agent: list[dict], baseline: list[dict]) -> bool:
+    """Whether the agent's test episodes ran with every env setting the baseline's did (``env_kwargs``
+    of the collect, e.g. ``observe_distance``): a baseline that observes more is not a fair one for it."""
+    given = agent[0]["config"].get("env_kwargs") or {}
+    return all(k in given and given[k] == v for k, v in (baseline[0]["config"].get("env_kwargs") or {}).items())
+
+
 def kind(name: str, runs: list[dict]) -> str:
     from trailer_gym.rl.baselines import ORACLES, is_baseline
 
@@ -249,8 +256,9 @@ def report_env(env: str, controllers: dict[str, list[dict]], out: Path, reps: in
                       "iqm_low": ci[name][0], "iqm_high": ci[name][1], "failures": k, "pairs": n,
                       "failure_rate": k / n, "failure_low": lo, "failure_high": hi}
     agents = [n for n in controllers if kinds[n] == "agent"]
-    fair = [n for n in controllers if kinds[n] == "baseline"]
-    poi = {(a, b): improvement(scores[a], scores[b], poi_reps) for a in agents for b in fair}
+    baselines = [n for n in controllers if kinds[n] == "baseline"]
+    fair_for = {a: [b for b in baselines if observes_at_least(controllers[a], controllers[b])] for a in agents}
+    poi = {(a, b): improvement(scores[a], scores[b], poi_reps) for a in agents for b in fair_for[a]}
 
     lines = [f"### {env}: {len(seeds)} test episodes, seeds {seeds[0]}..{seeds[-1]}", "",
              "| controller | kind | runs | IQM return [95 % CI] | failure % [95 % Wilson] |", "|---|---|---|---|---|"]
@@ -263,6 +271,7 @@ def report_env(env: str, controllers: dict[str, list[dict]], out: Path, reps: in
         for (a, b), (p, lo, hi) in poi.items():
             lines.append(f"| {a} | {b} | {p:.3f} [{lo:.3f}, {hi:.3f}] |")
     for a in agents:
+        fair = fair_for[a]
         if fair:
             worst = min(fair, key=lambda b: poi[(a, b)][0])
             safest = min(fair, key=lambda b: rows[b]["failure_rate"])
@@ -280,6 +289,11 @@ def report_env(env: str, controllers: dict[str, list[dict]], out: Path, reps: in
               "probability of improvement per episode (Mann-Whitney over runs), averaged over episodes. "
               "A deterministic baseline is one run; oracle rows know the true vehicle and get no "
               "improvement column."]
+    unfair = sorted({b for a in agents for b in baselines if b not in fair_for[a]})
+    if unfair:
+        lines += ["", "Baselines that observe more than some agents are compared only with the agents whose test "
+                  "episodes ran with the same env settings: " + "; ".join(
+                      f"{b} ({controllers[b][0]['config'].get('env_kwargs')})" for b in unfair) + "."]
     names = shown_in_figures(scores, point)
     for n in (n for n in scores if n not in names):
         lines += ["", f"The figures leave out {n} (IQM {_fmt(point[n])}): it lies farther outside the other "

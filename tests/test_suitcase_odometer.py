@@ -1,0 +1,76 @@
+"""SuitcaseSpeed's odometer (``observe_distance``) and the baseline that uses it, ``careful_then_fast``.
+
+Without the odometer no observation tells whether the bump is still ahead (the suitcase rolls
+straight and level before it and after it), so a policy without memory cannot know when it may
+speed up; the odometer adds the distance walked and nothing else.
+"""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import trailer_gym  # noqa: F401
+from trailer_gym.rl.baselines import make_baseline
+
+SUITCASE = "trailer_gym/SuitcaseSpeed-v0"
+
+
+# the realistic id without noise: with noise the odometer's own draw shifts the others' noise stream
+@pytest.mark.parametrize("env_id, kwargs", [(SUITCASE, {}), ("trailer_gym/SuitcaseSpeedRealistic-v0",
+                                                              {"sensor_noise": 0.0})])
+def test_the_odometer_appends_one_entry_and_changes_nothing_else(env_id, kwargs):
+    plain, odo = gym.make(env_id, **kwargs), gym.make(env_id, observe_distance=True, **kwargs)
+    assert odo.unwrapped.task.obs_names == (*plain.unwrapped.task.obs_names, "distance")
+    assert odo.observation_space.shape == (plain.observation_space.shape[0] + 1,)
+    rng = np.random.default_rng(3)
+    for seed in (5, 6):
+        (o1, _), (o2, _) = plain.reset(seed=seed), odo.reset(seed=seed)
+        for _ in range(120):
+            np.testing.assert_array_equal(o2[:-1], o1)
+            a = rng.uniform(-1, 1, 1).astype(np.float32)
+            o1, r1, t1, _, _ = plain.step(a)
+            o2, r2, t2, _, _ = odo.step(a)
+            assert r1 == r2 and t1 == t2
+            if t1:
+                break
+
+
+def test_the_odometer_reads_the_distance_walked():
+    env = gym.make(SUITCASE, observe_distance=True)
+    obs, _ = env.reset(seed=0, options={"d0": 0.0, "v_des": 1.2, "v0": 1.2})
+    assert obs[-1] == 0.0
+    for _ in range(20):  # no bump, no action: 1.2 m/s held for 20 x 0.05 s
+        obs, *_ = env.step(np.zeros(1, np.float32))
+    assert obs[-1] * 10.0 == pytest.approx(1.2, rel=1e-6)  # scaled by 10 m
+    for _ in range(20):  # full acceleration: +1 m/s^2 over a step up to v_des + 0.5 m/s, reached after 10 steps
+        obs, *_ = env.step(np.ones(1, np.float32))
+    speed = [min(1.2 + 0.05 * k, 1.7) for k in range(21)]  # at the step ends; linear within a step
+    expected = 1.2 + sum((speed[k - 1] + speed[k]) / 2 * 0.05 for k in range(1, 21))
+    assert obs[-1] * 10.0 == pytest.approx(expected, rel=1e-6)
+
+
+def test_careful_then_fast_needs_the_odometer():
+    with pytest.raises(ValueError, match="needs observation 'distance'"):
+        env = gym.make(SUITCASE)
+        obs, _ = env.reset(seed=0)
+        make_baseline("careful_then_fast", env, SUITCASE).predict(obs)
+
+
+def test_careful_then_fast_walks_carefully_past_the_farthest_bump_then_at_top_speed():
+    env = gym.make(SUITCASE, observe_distance=True)
+    ctl = make_baseline("careful_then_fast", env, SUITCASE)
+    assert ctl.past == 2.0  # the default obstacle_distance reaches 2 m
+    obs, _ = env.reset(seed=0, options={"d0": 0.02, "distance": 2.0, "v_des": 1.5})
+    task, state, speeds, walked = env.unwrapped.task, None, [], []
+    for _ in range(400):
+        action, state = ctl.predict(obs, state)
+        obs, _, terminated, truncated, _ = env.step(action)
+        speeds.append(task.Y[0, 8])
+        walked.append(obs[-1] * 10.0)
+        if terminated or truncated:
+            break
+    speeds, walked = np.array(speeds), np.array(walked)
+    assert not terminated
+    slowed = np.argmax(speeds <= 1.1)  # it brakes from 1.5 m/s first, before the bump
+    assert walked[slowed] < 2.0 and speeds[slowed:][walked[slowed:] < 2.0].max() <= 1.1
+    assert speeds[-1] == pytest.approx(2.0)  # then v_des + speed_margin
