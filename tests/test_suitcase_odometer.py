@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import trailer_gym  # noqa: F401
-from trailer_gym.rl.baselines import make_baseline
+from trailer_gym.rl.baselines import CarefulThenFast, make_baseline, search_careful_pace
 
 SUITCASE = "trailer_gym/SuitcaseSpeed-v0"
 
@@ -74,3 +74,9 @@ def test_careful_then_fast_walks_carefully_past_the_farthest_bump_then_at_top_sp
     slowed = np.argmax(speeds <= 1.1)  # it brakes from 1.5 m/s first, before the bump
     assert walked[slowed] < 2.0 and speeds[slowed:][walked[slowed:] < 2.0].max() <= 1.1
     assert speeds[-1] == pytest.approx(2.0)  # then v_des + speed_margin
+
+
+def test_careful_then_fast_paces_at_the_best_of_its_tuning_grid():
+    best, results = search_careful_pace(grid=(1.0, 1.1, 1.2))
+    assert best == CarefulThenFast.__init__.__defaults__[0] == 1.1
+    assert results[1.1][1] < results[1.2][1]  # faster tips more cases over

@@ -207,8 +207,8 @@ class CarefulWalk(Baseline):
 
 class CarefulThenFast(CarefulWalk):
     """Suitcase with the odometer (``observe_distance``): walk at ``target`` until past the farthest bump
-    the scenario draws and calm, then at the top speed v_des + speed_margin (latched). ``target`` 1.1 m/s
-    is tuned on ``protocol.TUNING_SEEDS`` (agents/results/README.md)."""
+    the scenario draws and calm, then at the top speed v_des + speed_margin (latched). ``target`` 1.1 m/s:
+    ``search_careful_pace`` on ``protocol.TUNING_SEEDS`` (agents/results/README.md)."""
 
     name = "careful_then_fast"
 
@@ -397,6 +397,38 @@ def search_constant_damper(env_id: str = "trailer_gym/TrailerHitchDamper-v0", se
     env.close()
     best = max(results, key=results.get)
     return best, results
+
+
+CAREFUL_PACES = (0.4, 0.6, 0.8, 1.0, 1.1, 1.2, 1.3, 1.4, 2.0)  # [m/s] the grid careful_then_fast was tuned on
+
+
+def search_careful_pace(seeds=None, grid=CAREFUL_PACES, **env_kwargs) -> tuple[float, dict[float, tuple[float, int]]]:
+    """``careful_then_fast``'s pace before the bump: the best of ``grid`` by mean return on training seeds
+    (SuitcaseSpeed-v0 with the odometer, one native vector env, one episode each).
+
+    Returns (best pace, {pace: (mean return, failures)}); seeds as ``search_constant_damper``.
+    """
+    import gymnasium as gym
+
+    from trailer_gym.rl.protocol import TUNING_SEEDS, check_tuning_seeds
+
+    seeds = check_tuning_seeds(TUNING_SEEDS if seeds is None else seeds)
+    env = gym.make_vec("trailer_gym/SuitcaseSpeed-v0", num_envs=len(seeds), vectorization_mode="vector_entry_point",
+                       **{"observe_distance": True, **env_kwargs})
+    results = {}
+    for pace in grid:
+        ctl, state = CarefulThenFast(env.task, float(pace)), None
+        obs, _ = env.reset(seed=seeds)
+        alive, failed, ret = np.ones(len(seeds), bool), np.zeros(len(seeds), bool), np.zeros(len(seeds))
+        while alive.any():
+            action, state = ctl.predict(obs, state)
+            obs, r, term, trunc, _ = env.step(action)
+            ret += np.where(alive, r, 0.0)
+            failed |= alive & term
+            alive &= ~(term | trunc)
+        results[float(pace)] = (float(ret.mean()), int(failed.sum()))
+    env.close()
+    return max(results, key=lambda p: results[p][0]), results
 
 
 _BEST_CONSTANT: dict[tuple, float] = {}
