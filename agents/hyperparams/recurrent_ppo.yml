@@ -1,5 +1,6 @@
 # RecurrentPPO (sb3-contrib, LSTM policy) per env id, rl-baselines3-zoo format: for the sensor-only realistic
-# variants, where the noisy, lagged sensors hide part of the state. Settings as ppo.yml's, plus the LSTM.
+# variants, where the noisy, lagged sensors hide part of the state, and for SuitcaseSpeed-v0, whose observation
+# does not say whether the bump has passed. Settings as ppo.yml's, plus the LSTM.
 trailer_gym/TrailerSpeedRealistic-v0: &trailer_speed
   n_envs: 8
   n_timesteps: !!float 2e5
@@ -18,7 +19,7 @@ trailer_gym/TrailerSpeedRealistic-v0: &trailer_speed
 
 trailer_gym/TrailerSpeed-v0: *trailer_speed
 
-trailer_gym/SuitcaseSpeedRealistic-v0:
+trailer_gym/SuitcaseSpeedRealistic-v0: &suitcase
   n_envs: 8
   n_timesteps: !!float 1e5
   policy: 'MlpLstmPolicy'
@@ -32,6 +33,8 @@ trailer_gym/SuitcaseSpeedRealistic-v0:
   clip_range: 0.2
   ent_coef: 0.0
   policy_kwargs: "dict(log_std_init=-1.0, net_arch=dict(pi=[64], vf=[64]), lstm_hidden_size=64, enable_critic_lstm=True)"
+
+trailer_gym/SuitcaseSpeed-v0: *suitcase  # with the odometer (observe_distance) a policy with memory knows the bump has passed
 
 trailer_gym/TrailerHitchDamperRealistic-v0:  # ppo.yml's damper settings, plus the LSTM
   n_envs: 8

@@ -164,19 +164,26 @@ def iqm(scores: np.ndarray) -> float:
     return float(metrics.aggregate_iqm(np.asarray(scores, float)))
 
 
+def interval_estimates(scores: dict, metric, reps: int, seed: int, **kwargs):
+    """rliable's ``library.get_interval_estimates``, reproducible: its stratified bootstrap draws from
+    numpy's global generator, the arch bootstrap under it from ``random_state``; both are seeded."""
+    from rliable import library
+
+    np.random.seed(seed)
+    return library.get_interval_estimates(scores, metric, reps=reps, random_state=np.random.RandomState(seed), **kwargs)
+
+
 def iqm_intervals(score_dict: dict[str, np.ndarray], reps: int = 2_000, seed: int = 0):
     """{name: IQM}, {name: (low, high)}: rliable's stratified bootstrap over runs and episodes.
 
     Each controller draws from its own generator, seeded alike, so that its interval depends on its
     scores only (one shared stream would shift every later row's interval when a row is added)."""
-    from rliable import library, metrics
+    from rliable import metrics
 
     point, ci = {}, {}
     for name, scores in score_dict.items():
-        np.random.seed(seed)  # rliable's StratifiedBootstrap draws from numpy's global generator
-        p, c = library.get_interval_estimates(
-            {name: np.asarray(scores, float)}, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps,
-            task_bootstrap=True, random_state=np.random.RandomState(seed))
+        p, c = interval_estimates({name: np.asarray(scores, float)}, lambda x: np.array([metrics.aggregate_iqm(x)]),
+                                  reps, seed, task_bootstrap=True)
         point[name], ci[name] = float(p[name][0]), (float(c[name][0, 0]), float(c[name][1, 0]))
     return point, ci
 
@@ -196,12 +203,8 @@ def probability_of_improvement(scores_x: np.ndarray, scores_y: np.ndarray) -> fl
 
 def improvement(x: np.ndarray, y: np.ndarray, reps: int = 200, seed: int = 0) -> tuple[float, float, float]:
     """Probability of improvement P(X > Y) (ties count 1/2) and its 95 % interval (rliable's bootstrap)."""
-    from rliable import library
-
-    np.random.seed(seed)
-    point, ci = library.get_interval_estimates({"x,y": [np.asarray(x, float), np.asarray(y, float)]},
-                                               probability_of_improvement, reps=reps,
-                                               random_state=np.random.RandomState(seed))
+    point, ci = interval_estimates({"x,y": [np.asarray(x, float), np.asarray(y, float)]},
+                                   probability_of_improvement, reps, seed)
     p = float(np.asarray(point["x,y"]).reshape(-1)[0])
     lo, hi = (float(v) for v in np.asarray(ci["x,y"]).reshape(-1)[:2])
     return p, lo, hi
