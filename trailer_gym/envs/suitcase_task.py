@@ -186,7 +186,7 @@ def _fill_observations(obs, Y, v_des, accel, modes, pitch0, x0, index, scale, bo
             elif k == 10:
                 value = accel[j]
             elif k == 11:
-                value = Y[j, 7] - x0[j]  # HAND_X since the episode's start
+                value = Y[j, HAND_X] - x0[j]  # walked since the episode's start
             else:
                 value = float((modes[j] >> (k - 8)) & 1)
             value /= scale[i]
@@ -248,8 +248,7 @@ class SuitcaseTask:
     def observe(self) -> np.ndarray:
         out = np.empty((self.n, len(self._obs_index)), dtype=np.float32)
         _fill_observations(self.observables, self.Y, self.v_des, self.accel, self.modes, self._pitch0, self._start_x,
-                           self._obs_index,
-                           self._scales, OBS_BOUND, out)
+                           self._obs_index, self._scales, OBS_BOUND, out)
         return self._noise.add(out, OBS_BOUND)
 
     def reset_members(self, members, rngs, options) -> None:
