@@ -12,7 +12,9 @@ kwargs, controller spec, kind, what it knows, the episode seeds). ``--collect`` 
 The report, per env: IQM of the return with its 95 % stratified-bootstrap interval
 (``rliable.library.get_interval_estimates``), the failure rate over all run x episode pairs with
 its Wilson interval, and the probability of improvement of each agent over each non-oracle
-baseline (``rliable.metrics.probability_of_improvement``, computed by the vectorised twin
+baseline that observes no more than it (``observes_at_least``: a baseline collected with env kwargs
+such as ``observe_distance`` faces only agents tested with them too)
+(``rliable.metrics.probability_of_improvement``, computed by the vectorised twin
 ``probability_of_improvement`` below; interval by rliable's independent stratified bootstrap);
 figures: the IQM intervals and the return performance profiles (``library.create_performance_profile``,
 ``plot_utils``).
