@@ -494,13 +494,6 @@ DEFAULT_BASELINES = {
     "trailer_gym/TrailerHitchDamper-v0": ["none", "best_constant", "on_off", "lqr"],
     "trailer_gym/SuitcaseSpeed-v0": ["none", "slow", "careful"],
 }
-# the benchmark's rows (trailer_gym/rl/report.py): fair baselines first, the oracle last as a reference
-BENCHMARK_BASELINES = {
-    "trailer_gym/TrailerSpeed-v0": ["none", "brake", "sway_control"],
-    "trailer_gym/TrailerHitchDamper-v0": ["none", "best_constant", "on_off", "skyhook", "groundhook", "lqr_nominal",
-                                          "lqr_oracle"],
-    "trailer_gym/SuitcaseSpeed-v0": ["none", "slow", "careful", "careful_then_fast"],
-}
 KNOWS = {
     "none": "nothing: holds the speed (damper: c1 = c1_min)",
     "brake": "observation psi_d, v: brakes fully to 6 m/s once |psi_d| > 0.05 rad/s, latched",
