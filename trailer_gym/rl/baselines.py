@@ -381,22 +381,25 @@ def search_constant_damper(env_id: str = "trailer_gym/TrailerHitchDamper-v0", se
     env = gym.make_vec(env_id, num_envs=len(seeds), vectorization_mode="vector_entry_point", **env_kwargs)
     cfg = env.task.config
     grid = np.linspace(cfg.c1_min, cfg.c1_max, 11) if grid is None else np.asarray(grid, dtype=float)
-    results = {}
-    for c1 in grid:
-        env.reset(seed=seeds)
-        action = np.full((len(seeds), 1), float(c1_to_action(env.task, c1)), dtype=np.float32)
-        alive = np.ones(len(seeds), bool)
-        ret = np.zeros(len(seeds))
-        for _ in range(env.max_episode_steps):
-            _, r, term, trunc, _ = env.step(action)
-            ret += np.where(alive, r, 0.0)
-            alive &= ~(term | trunc)
-            if not alive.any():
-                break
-        results[float(c1)] = float(ret.mean())
+    results = {float(c1): float(_episodes(env, seeds, ConstantDamper(env.task, c1))[0].mean()) for c1 in grid}
     env.close()
     best = max(results, key=results.get)
     return best, results
+
+
+def _episodes(env, seeds, ctl: Baseline) -> tuple[np.ndarray, np.ndarray]:
+    """One episode per member of the native vector ``env`` under ``ctl``: (returns, failed)."""
+    obs, _ = env.reset(seed=seeds)
+    alive, failed, ret, state = np.ones(len(seeds), bool), np.zeros(len(seeds), bool), np.zeros(len(seeds)), None
+    for _ in range(env.max_episode_steps):
+        action, state = ctl.predict(obs, state)
+        obs, r, term, trunc, _ = env.step(action)
+        ret += np.where(alive, r, 0.0)
+        failed |= alive & term
+        alive &= ~(term | trunc)
+        if not alive.any():
+            break
+    return ret, failed
 
 
 CAREFUL_PACES = (0.4, 0.6, 0.8, 1.0, 1.1, 1.2, 1.3, 1.4, 2.0)  # [m/s] the grid careful_then_fast was tuned on
@@ -417,15 +420,7 @@ def search_careful_pace(seeds=None, grid=CAREFUL_PACES, **env_kwargs) -> tuple[f
                        **{"observe_distance": True, **env_kwargs})
     results = {}
     for pace in grid:
-        ctl, state = CarefulThenFast(env.task, float(pace)), None
-        obs, _ = env.reset(seed=seeds)
-        alive, failed, ret = np.ones(len(seeds), bool), np.zeros(len(seeds), bool), np.zeros(len(seeds))
-        while alive.any():
-            action, state = ctl.predict(obs, state)
-            obs, r, term, trunc, _ = env.step(action)
-            ret += np.where(alive, r, 0.0)
-            failed |= alive & term
-            alive &= ~(term | trunc)
+        ret, failed = _episodes(env, seeds, CarefulThenFast(env.task, float(pace)))
         results[float(pace)] = (float(ret.mean()), int(failed.sum()))
     env.close()
     return max(results, key=lambda p: results[p][0]), results
