@@ -1,4 +1,5 @@
-"""SuitcaseSpeed's odometer (``observe_distance``) and the baseline that uses it, ``careful_then_fast``.
+"""SuitcaseSpeed's odometer (``observe_distance``), the baseline that uses it, ``careful_then_fast``, and its
+twin without the odometer, ``dead_reckoning``, which sums the observed speed instead.
 
 Without the odometer no observation tells whether the bump is still ahead (the suitcase rolls
 straight and level before it and after it), so a policy without memory cannot know when it may
@@ -10,7 +11,7 @@ import numpy as np
 import pytest
 
 import trailer_gym  # noqa: F401
-from trailer_gym.rl.baselines import CarefulThenFast, make_baseline, search_careful_pace
+from trailer_gym.rl.baselines import CarefulThenFast, DeadReckoning, make_baseline, search_careful_pace
 
 SUITCASE = "trailer_gym/SuitcaseSpeed-v0"
 
@@ -80,3 +81,34 @@ def test_careful_then_fast_paces_at_the_best_of_its_tuning_grid():
     best, results = search_careful_pace(grid=(1.0, 1.1, 1.2))
     assert best == CarefulThenFast.__init__.__defaults__[0] == 1.1
     assert results[1.1][1] < results[1.2][1]  # faster tips more cases over
+
+
+def test_dead_reckoning_sums_the_speed_to_the_odometer_reading_and_acts_as_careful_then_fast():
+    plain, odo = gym.make(SUITCASE), gym.make(SUITCASE, observe_distance=True)
+    reckon, sighted = make_baseline("dead_reckoning", plain, SUITCASE), make_baseline("careful_then_fast", odo, SUITCASE)
+    for seed in range(4):
+        (o1, _), (o2, _) = plain.reset(seed=seed), odo.reset(seed=seed)
+        s1 = s2 = None
+        for _ in range(400):
+            a1, s1 = reckon.predict(o1, s1, episode_start=np.array([s1 is None]))
+            a2, s2 = sighted.predict(o2, s2)
+            assert s1[0, 1] == pytest.approx(o2[-1] * 10.0, abs=1e-5)  # float32 observations; the odometer reads the hand x
+            np.testing.assert_array_equal(a1, a2)
+            o1, _, t1, tr1, _ = plain.step(a1)
+            o2, _, t2, tr2, _ = odo.step(a2)
+            if t1 or tr1:
+                break
+        assert s1[0, 1] > 2.0 and s1[0, 0] == 1.0  # it walked past the farthest bump and sped up
+
+
+def test_dead_reckoning_restarts_its_sum_at_an_episode_start():
+    env = gym.make(SUITCASE)
+    ctl = DeadReckoning(env.unwrapped.task)
+    obs, _ = env.reset(seed=0, options={"d0": 0.0, "v0": 1.0, "v_des": 1.0})
+    _, state = ctl.predict(obs)
+    for _ in range(10):
+        obs, *_ = env.step(np.zeros(1, np.float32))
+        _, state = ctl.predict(obs, state, episode_start=np.array([False]))
+    assert state[0, 1] == pytest.approx(0.5)  # 10 steps of 0.05 s at 1 m/s
+    _, state = ctl.predict(obs, state, episode_start=np.array([True]))
+    assert state[0, 1] == 0.0

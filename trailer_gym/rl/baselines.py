@@ -33,6 +33,8 @@ slow, careful       SuitcaseSpeed           obs omega_x, v
 careful_then_fast   SuitcaseSpeed with      obs distance, omega_x, v + the farthest bump of the scenario
                     ``observe_distance``    (config obstacle_distance): at most 1.1 m/s until past it
                                             and calm, then the top speed
+dead_reckoning      SuitcaseSpeed           obs omega_x, v + memory + the farthest bump: careful_then_fast
+                                            with the distance summed from the observed speed
 ==================  ======================  ==========================================================
 """
 
@@ -218,9 +220,47 @@ class CarefulThenFast(CarefulWalk):
         self.calm = calm  # [rad/s] |omega_x| below which the case is taken as resting on both wheels
 
     def act(self, raw, latch):
-        latch = latch | ((self.col(raw, "distance") > self.past) & (np.abs(self.col(raw, "omega_x")) < self.calm))
+        return self.decide(raw, self.col(raw, "distance"), latch)
+
+    def decide(self, raw, walked, latch):
+        """The rule, given the distance ``walked`` [m] since the start."""
+        latch = latch | ((walked > self.past) & (np.abs(self.col(raw, "omega_x")) < self.calm))
         careful, _ = super().act(raw, latch)
         return np.where(latch, 1.0, careful), latch
+
+
+class DeadReckoning(CarefulThenFast):
+    """``careful_then_fast`` without the odometer, for the suitcase ids as registered: it integrates the
+    observed speed over time instead (trapezoidal; exact for the env's piecewise-constant acceleration
+    without noise). A memory, not an extra sensor: a recurrent policy can learn the same sum.
+    The state row is [latch, distance walked, previous speed]; the pace is ``careful_then_fast``'s."""
+
+    name = "dead_reckoning"
+
+    def __init__(self, task, target: float = 1.1, calm: float = 0.3):
+        super().__init__(task, target, calm)
+        for n in ("omega_x", "v"):
+            self.col(np.zeros((1, len(self.names))), n)
+        self.dt = task.config.control_dt
+
+    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
+        obs = np.asarray(obs)
+        single = obs.ndim == 1
+        batch = obs[None] if single else obs
+        n = batch.shape[0]
+        raw = self.raw(batch)
+        v = self.col(raw, "v")
+        fresh = np.ones(n, bool) if state is None or np.shape(state) != (n, 3) else np.zeros(n, bool)
+        if episode_start is not None:
+            fresh |= np.asarray(episode_start, dtype=bool).reshape(n)
+        state = np.zeros((n, 3)) if state is None or np.shape(state) != (n, 3) else np.array(state, dtype=np.float64)
+        state[fresh] = 0.0
+        state[:, 1] += np.where(fresh, 0.0, 0.5 * (state[:, 2] + v) * self.dt)
+        state[:, 2] = v
+        action, latch = self.decide(raw, state[:, 1], state[:, 0] > 0.5)
+        state[:, 0] = latch
+        action = np.clip(np.asarray(action, dtype=np.float32).reshape(n, 1), -1.0, 1.0)
+        return (action[0] if single else action), state
 
 
 def c1_to_action(task, c1: np.ndarray | float) -> np.ndarray:
@@ -481,6 +521,8 @@ def make_baseline(name: str, env: Any, env_id: str | None = None) -> Baseline:
         return CarefulWalk(task)
     if name == "careful_then_fast":
         return CarefulThenFast(task)
+    if name == "dead_reckoning":
+        return DeadReckoning(task)
     raise ValueError(f"unknown baseline {name!r}; valid: {', '.join(sorted(BASELINE_NAMES))} or constant:<c1 N s/m>")
 
 
@@ -507,6 +549,8 @@ KNOWS = {
     "careful_then_fast": "observation distance (observe_distance=True), omega_x, v + the scenario's farthest bump "
                          "(obstacle_distance): at most 1.1 m/s until past it and |omega_x| < 0.3 rad/s, then top "
                          "speed (tuned on seeds 0-31)",
+    "dead_reckoning": "observation omega_x, v + memory + the scenario's farthest bump: careful_then_fast with the "
+                      "distance integrated from the observed speed instead of an odometer",
 }
 ORACLES = {"lqr", "lqr_oracle"}
 BASELINE_NAMES = set(KNOWS)
