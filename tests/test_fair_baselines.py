@@ -6,8 +6,9 @@ import pytest
 
 import trailer_gym  # noqa: F401
 from trailer_gym.rl import protocol
-from trailer_gym.rl.baselines import (BASELINE_NAMES, KNOWS, LQRDamper, SkyhookDamper, SwayControl, make_baseline,
-                              nominal_env_kwargs, search_constant_damper)
+from trailer_gym.registration import ENVS
+from trailer_gym.rl.baselines import (BASELINE_NAMES, DEFAULT_BASELINES, KNOWS, LQRDamper, SkyhookDamper, SwayControl,
+                                      make_baseline, nominal_env_kwargs, search_constant_damper)
 from trailer_gym.rl.evaluation import rollout
 from trailer_gym.rl.metrics import episode_metrics
 
@@ -107,3 +108,16 @@ def test_best_constant_is_tuned_on_training_seeds_of_the_nominal_vehicle():
     assert kw["domain_randomization"] is False and kw["obs_mode"] == "sensors" and "control" not in kw
     best, table = search_constant_damper(seeds=[0, 1], grid=[0.0, 4000.0], **kw)
     assert best == 4000.0 and table[4000.0] > table[0.0]
+
+
+@pytest.mark.parametrize("env_id", sorted(ENVS))
+def test_every_registered_id_has_default_baselines_that_run_on_it(env_id):
+    # evaluate.py and the demo fall back on these when no controller is named
+    env = gym.make(env_id)
+    obs, _ = env.reset(seed=0)
+    for name in DEFAULT_BASELINES[env_id]:
+        if name == "best_constant":  # its tuning search is tested above; here only that it is a fair one
+            assert "nominal" in KNOWS[name]
+            continue
+        action, _ = make_baseline(name, env, env_id).predict(obs)
+        assert env.action_space.contains(action), (env_id, name)

@@ -526,10 +526,16 @@ def make_baseline(name: str, env: Any, env_id: str | None = None) -> Baseline:
     raise ValueError(f"unknown baseline {name!r}; valid: {', '.join(sorted(BASELINE_NAMES))} or constant:<c1 N s/m>")
 
 
+# evaluate.py's and the demo's baselines when none are named: per registered id, the fair baselines of the
+# benchmark report (agents/results/<id>), plus the oracle as a reference row where the full state is observed
 DEFAULT_BASELINES = {
-    "trailer_gym/TrailerSpeed-v0": ["none", "brake"],
-    "trailer_gym/TrailerHitchDamper-v0": ["none", "best_constant", "on_off", "lqr"],
-    "trailer_gym/SuitcaseSpeed-v0": ["none", "slow", "careful"],
+    "trailer_gym/TrailerSpeed-v0": ["none", "brake", "sway_control"],
+    "trailer_gym/TrailerHitchDamper-v0": ["none", "best_constant", "on_off", "skyhook", "groundhook", "lqr_nominal",
+                                          "lqr_oracle"],
+    "trailer_gym/SuitcaseSpeed-v0": ["none", "slow", "careful", "dead_reckoning"],
+    "trailer_gym/TrailerSpeedRealistic-v0": ["none", "brake", "sway_control"],
+    "trailer_gym/TrailerHitchDamperRealistic-v0": ["none", "best_constant", "on_off", "skyhook", "groundhook"],
+    "trailer_gym/SuitcaseSpeedRealistic-v0": ["none", "slow", "careful", "dead_reckoning"],
 }
 KNOWS = {
     "none": "nothing: holds the speed (damper: c1 = c1_min)",

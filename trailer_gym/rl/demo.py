@@ -5,8 +5,9 @@
 
 Trains PPO (agents/hyperparams/ppo.yml, native vector env, 8 members) for ``--timesteps`` steps
 (default 150 000: under a minute at ~4000 steps/s on 2 cores), then runs the trained model (best of the fixed-seed
-EvalCallback) and the baselines ("none": hold the speed, "brake": brake to 6 m/s at the first
-yaw-rate oscillation) on the same held-out episodes; prints the table and writes results.md,
+EvalCallback) and the env's default baselines (``baselines.DEFAULT_BASELINES``; on TrailerSpeed-v0 "none":
+hold the speed, "brake": brake to 6 m/s at the first yaw-rate oscillation, "sway_control": a production-style
+trailer sway mitigation) on the same held-out episodes; prints the table and writes results.md,
 results.csv, time_histories.png and success_map.png into ``<out>/eval``. A small budget: the
 agent is expected to be still far from the braking rule; the point is the pipeline.
 """
