@@ -1,28 +1,32 @@
 env_id: trailer_gym/SuitcaseSpeedRealistic-v0
-algo: ppo
-seed: 5
+algo: sac
+seed: 4
 vec: native
-n_timesteps: 100000
+n_timesteps: 200000
 n_envs: 8
-eval_freq: 20000
-eval_episodes: 32
+eval_freq: 12500
+eval_episodes: 64
 eval_seed: 10000
-checkpoint_freq: 100000
+checkpoint_freq: 50000
 resume: null
 hyperparams:
   n_envs: 8
-  n_timesteps: 100000
+  n_timesteps: 200000
   policy: MlpPolicy
-  normalize: '{''norm_obs'': True, ''norm_reward'': True}'
-  n_steps: 128
+  normalize: '{''norm_obs'': True, ''norm_reward'': False}'
+  learning_rate: 0.001
+  buffer_size: 200000
   batch_size: 256
-  n_epochs: 10
+  learning_starts: 2000
   gamma: 0.99
-  gae_lambda: 0.95
-  learning_rate: 0.0003
-  clip_range: 0.2
-  ent_coef: 0.0
-  policy_kwargs: dict(log_std_init=-1.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))
+  tau: 0.01
+  train_freq: 1
+  gradient_steps: 2
+  ent_coef: auto
+  policy_kwargs: dict(log_std_init=-1.0, net_arch=[256, 256])
+  env_kwargs: dict(termination_penalty=1000.0)
+  residual: dead_reckoning
+  residual_scale: 0.5
 versions:
   trailer_gym: 0.1.0
   stable_baselines3: 2.9.2
