@@ -250,10 +250,12 @@ class DeadReckoning(CarefulThenFast):
         n = batch.shape[0]
         raw = self.raw(batch)
         v = self.col(raw, "v")
-        fresh = np.ones(n, bool) if state is None or np.shape(state) != (n, 3) else np.zeros(n, bool)
+        if state is None or np.shape(state) != (n, 3):
+            state, fresh = np.zeros((n, 3)), np.ones(n, bool)
+        else:
+            state, fresh = np.array(state, dtype=np.float64), np.zeros(n, bool)
         if episode_start is not None:
             fresh |= np.asarray(episode_start, dtype=bool).reshape(n)
-        state = np.zeros((n, 3)) if state is None or np.shape(state) != (n, 3) else np.array(state, dtype=np.float64)
         state[fresh] = 0.0
         state[:, 1] += np.where(fresh, 0.0, 0.5 * (state[:, 2] + v) * self.dt)
         state[:, 2] = v
