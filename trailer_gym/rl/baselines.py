@@ -68,9 +68,14 @@ def find_task(env: Any):
 
 
 class Baseline:
-    """Base class: unscales obs, keeps a per-member latch, returns SB3-shaped actions."""
+    """Base class: unscales obs, keeps a per-member state row, returns SB3-shaped actions.
+
+    The state row is float: column 0 is the rule's latch, then ``memory`` more columns for rules that
+    remember (a window, a running sum). ``predict`` zeroes a member's row where ``episode_start`` is
+    True or where the state passed in does not fit the batch, and says so to ``step`` as ``fresh``."""
 
     name = "baseline"
+    memory = 0  # float columns each member keeps beyond the latch
 
     def __init__(self, task):
         self.task = task
@@ -90,14 +95,23 @@ class Baseline:
         single = obs.ndim == 1
         batch = obs[None] if single else obs
         n = batch.shape[0]
-        if state is None or len(state) != n:
-            state = np.zeros(n, dtype=bool)
-        state = np.array(state, dtype=bool)
+        if state is None or np.shape(state) != (n, 1 + self.memory):
+            state, fresh = np.zeros((n, 1 + self.memory)), np.ones(n, bool)
+        else:
+            state, fresh = np.array(state, dtype=np.float64), np.zeros(n, bool)
         if episode_start is not None:
-            state &= ~np.asarray(episode_start, dtype=bool).reshape(n)
-        action, state = self.act(self.raw(batch), state)
+            fresh |= np.asarray(episode_start, dtype=bool).reshape(n)
+        state[fresh] = 0.0
+        action = self.step(self.raw(batch), state, fresh)
         action = np.clip(np.asarray(action, dtype=np.float32).reshape(n, 1), -1.0, 1.0)
         return (action[0] if single else action), state
+
+    def step(self, raw: np.ndarray, state: np.ndarray, fresh: np.ndarray) -> np.ndarray:
+        """The actions for one control step; updates ``state`` in place. Rules without memory
+        implement ``act`` on the latch alone."""
+        action, latch = self.act(raw, state[:, 0] > 0.5)
+        state[:, 0] = latch
+        return action
 
     def act(self, raw: np.ndarray, latch: np.ndarray):
         raise NotImplementedError
@@ -167,19 +181,10 @@ class SwayControl(Baseline):
         self.col(np.zeros((1, len(self.names))), "psi_d")
         self.col(np.zeros((1, len(self.names))), "v")
         self.col(np.zeros((1, len(self.names))), "v_des")
-        self.window = max(1, int(round(window_s / cfg.control_dt)))
+        self.memory = max(1, int(round(window_s / cfg.control_dt)))  # the |psi_d| window
         self.on, self.off, self.decel, self.v_floor, self.gain = on, off, decel, v_floor, gain
 
-    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
-        obs = np.asarray(obs)
-        single = obs.ndim == 1
-        batch = obs[None] if single else obs
-        n = batch.shape[0]
-        state = (np.zeros((n, 1 + self.window)) if state is None or np.shape(state) != (n, 1 + self.window)
-                 else np.array(state, dtype=np.float64))
-        if episode_start is not None:
-            state[np.asarray(episode_start, dtype=bool).reshape(n)] = 0.0
-        raw = self.raw(batch)
+    def step(self, raw, state, fresh):
         state[:, 1:] = np.roll(state[:, 1:], 1, axis=1)
         state[:, 1] = np.abs(self.col(raw, "psi_d"))
         amp = state[:, 1:].max(axis=1)
@@ -189,9 +194,7 @@ class SwayControl(Baseline):
         cfg = self.task.config
         v, v_des = self.col(raw, "v"), self.col(raw, "v_des")
         a = np.where(braking, np.where(v > self.v_floor, -self.decel, 0.0), self.gain * (v_des - v))
-        action = np.where(a >= 0, a / cfg.max_accel, a / cfg.max_brake)
-        action = np.clip(action.astype(np.float32).reshape(n, 1), -1.0, 1.0)
-        return (action[0] if single else action), state
+        return np.where(a >= 0, a / cfg.max_accel, a / cfg.max_brake)
 
 
 class CarefulWalk(Baseline):
@@ -236,6 +239,7 @@ class DeadReckoning(CarefulThenFast):
     The state row is [latch, distance walked, previous speed]; the pace is ``careful_then_fast``'s."""
 
     name = "dead_reckoning"
+    memory = 2
 
     def __init__(self, task, target: float = 1.1, calm: float = 0.3):
         super().__init__(task, target, calm)
@@ -243,26 +247,13 @@ class DeadReckoning(CarefulThenFast):
             self.col(np.zeros((1, len(self.names))), n)
         self.dt = task.config.control_dt
 
-    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
-        obs = np.asarray(obs)
-        single = obs.ndim == 1
-        batch = obs[None] if single else obs
-        n = batch.shape[0]
-        raw = self.raw(batch)
+    def step(self, raw, state, fresh):
         v = self.col(raw, "v")
-        if state is None or np.shape(state) != (n, 3):
-            state, fresh = np.zeros((n, 3)), np.ones(n, bool)
-        else:
-            state, fresh = np.array(state, dtype=np.float64), np.zeros(n, bool)
-        if episode_start is not None:
-            fresh |= np.asarray(episode_start, dtype=bool).reshape(n)
-        state[fresh] = 0.0
         state[:, 1] += np.where(fresh, 0.0, 0.5 * (state[:, 2] + v) * self.dt)
         state[:, 2] = v
         action, latch = self.decide(raw, state[:, 1], state[:, 0] > 0.5)
         state[:, 0] = latch
-        action = np.clip(np.asarray(action, dtype=np.float32).reshape(n, 1), -1.0, 1.0)
-        return (action[0] if single else action), state
+        return action
 
 
 def c1_to_action(task, c1: np.ndarray | float) -> np.ndarray:
