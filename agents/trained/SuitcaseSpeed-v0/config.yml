@@ -1,8 +1,8 @@
 env_id: trailer_gym/SuitcaseSpeed-v0
 algo: sac
-seed: 6
+seed: 5
 vec: native
-n_timesteps: 200000
+n_timesteps: 100000
 n_envs: 8
 eval_freq: 12500
 eval_episodes: 64
@@ -11,7 +11,7 @@ checkpoint_freq: 50000
 resume: null
 hyperparams:
   n_envs: 8
-  n_timesteps: 200000
+  n_timesteps: 100000
   policy: MlpPolicy
   normalize: '{''norm_obs'': True, ''norm_reward'': False}'
   learning_rate: 0.001
@@ -25,6 +25,8 @@ hyperparams:
   ent_coef: auto
   policy_kwargs: dict(log_std_init=-1.0, net_arch=[256, 256])
   env_kwargs: dict(termination_penalty=1000.0)
+  residual: dead_reckoning
+  residual_scale: 0.5
 versions:
   trailer_gym: 0.1.0
   stable_baselines3: 2.9.2
