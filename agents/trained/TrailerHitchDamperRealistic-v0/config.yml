@@ -1,29 +1,31 @@
 env_id: trailer_gym/TrailerHitchDamperRealistic-v0
-algo: ppo
-seed: 7
+algo: sac
+seed: 3
 vec: native
-n_timesteps: 200000
+n_timesteps: 105000
 n_envs: 8
-eval_freq: 20000
+eval_freq: 15000
 eval_episodes: 16
 eval_seed: 10000
-checkpoint_freq: 100000
+checkpoint_freq: 1000000
 resume: null
 hyperparams:
   n_envs: 8
-  n_timesteps: 200000
+  n_timesteps: 105000
   policy: MlpPolicy
   normalize: '{''norm_obs'': True, ''norm_reward'': True}'
-  n_steps: 256
+  learning_rate: 0.0005
+  buffer_size: 200000
   batch_size: 256
-  n_epochs: 10
-  gamma: 0.98
-  gae_lambda: 0.95
-  learning_rate: 0.0003
-  clip_range: 0.2
-  ent_coef: 0.0
-  max_grad_norm: 0.5
-  policy_kwargs: dict(log_std_init=-1.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))
+  learning_starts: 2000
+  gamma: 0.99
+  tau: 0.01
+  train_freq: 1
+  gradient_steps: 2
+  ent_coef: auto_0.01
+  policy_kwargs: dict(log_std_init=-1.0, net_arch=[256, 256])
+  residual: best_constant
+  residual_scale: 0.5
 versions:
   trailer_gym: 0.1.0
   stable_baselines3: 2.9.2
