@@ -85,9 +85,14 @@ class Baseline:
     def raw(self, obs: np.ndarray) -> np.ndarray:
         return np.asarray(obs, dtype=np.float64) * self.scales
 
+    def require(self, *names: str) -> None:
+        """Refuse, at construction, a task whose observation lacks one of ``names``."""
+        for name in names:
+            if name not in self.names:
+                raise ValueError(f"{type(self).__name__} needs observation {name!r}; obs_names are {tuple(self.names)}")
+
     def col(self, raw: np.ndarray, name: str) -> np.ndarray:
-        if name not in self.names:
-            raise ValueError(f"{type(self).__name__} needs observation {name!r}; obs_names are {tuple(self.names)}")
+        self.require(name)
         return raw[:, self.names[name]]
 
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
@@ -178,9 +183,7 @@ class SwayControl(Baseline):
             raise ValueError(f"sway_control: off must be below on = {on} rad/s, got {off!r}")
         if not decel <= cfg.max_brake:
             raise ValueError(f"sway_control: decel must lie in (0, max_brake = {cfg.max_brake}] m/s^2, got {decel!r}")
-        self.col(np.zeros((1, len(self.names))), "psi_d")
-        self.col(np.zeros((1, len(self.names))), "v")
-        self.col(np.zeros((1, len(self.names))), "v_des")
+        self.require("psi_d", "v", "v_des")
         self.memory = max(1, int(round(window_s / cfg.control_dt)))  # the |psi_d| window
         self.on, self.off, self.decel, self.v_floor, self.gain = on, off, decel, v_floor, gain
 
@@ -243,8 +246,7 @@ class DeadReckoning(CarefulThenFast):
 
     def __init__(self, task, target: float = 1.1, calm: float = 0.3):
         super().__init__(task, target, calm)
-        for n in ("omega_x", "v"):
-            self.col(np.zeros((1, len(self.names))), n)
+        self.require("omega_x", "v")
         self.dt = task.config.control_dt
 
     def step(self, raw, state, fresh):
@@ -298,8 +300,7 @@ class SkyhookDamper(Baseline):
         c_sky = SKYHOOK_GAIN[point] if c_sky is None else c_sky
         if not (np.isfinite(c_sky) and c_sky > 0):
             raise ValueError(f"skyhook: c_sky must be > 0 N s/m, got {c_sky!r}")
-        for n in ("u_d", "psi_d", "phi_d"):
-            self.col(np.zeros((1, len(self.names))), n)
+        self.require("u_d", "psi_d", "phi_d")
         veh = cfg.vehicle
         self.a, self.z = (veh.l - veh.e, veh.f) if point == "com" else (veh.l, 0.0)
         self.point, self.c_sky = point, float(c_sky)
@@ -366,8 +367,7 @@ class LQRDamper(Baseline):
                  nominal: bool = False):
         super().__init__(task)
         self.nominal = bool(nominal)
-        for n in ("psi", "phi", "u", "psi_d", "phi_d", "u_d", "v"):
-            self.col(np.zeros((1, len(self.names))), n)  # needs obs_mode="full"
+        self.require("psi", "phi", "u", "psi_d", "phi_d", "u_d", "v")  # needs obs_mode="full"
         self.v_grid = np.asarray(v_grid if v_grid is not None else np.arange(4.0, 32.01, 1.0))
         self.refs, self.force_ref = refs, force_ref
 
