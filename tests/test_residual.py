@@ -111,3 +111,18 @@ def test_a_residual_run_trains_and_evaluates_as_baseline_plus_its_correction(tmp
     written = yaml.safe_load(summary.with_suffix(".config.yml").read_text())
     assert written["kind"] == "agent" and "what its base on_off knows (observation u, u_d" in written["knows"]
     assert written["trained_config"]["hyperparams"]["residual"] == "on_off"
+
+
+def test_a_tqc_residual_trains_from_its_hyperparameter_file_and_evaluates(tmp_path):
+    sb3_contrib = pytest.importorskip("sb3_contrib")
+    env_id = "trailer_gym/SuitcaseSpeedRealistic-v0"
+    hp = {"residual": "dead_reckoning", "residual_scale": 0.5, "learning_starts": 64, "batch_size": 32,
+          "buffer_size": 1000, "gradient_steps": 1, "policy_kwargs": "dict(net_arch=[32, 32], n_quantiles=5)"}
+    run = train(env_id, "tqc", timesteps=256, n_envs=2, seed=1, hyperparams=hp, run_dir=tmp_path / "run",
+                progress_bar=False, eval_freq=128, eval_episodes=2)
+    model = sb3_contrib.TQC.load(str(run / "model.zip"), device="cpu")
+    # tqc.yml's settings (not TQC's defaults, 3e-4 and 0.005) reached the model, the override its critic
+    assert model.learning_rate == 1e-3 and model.tau == 0.01 and model.critic.quantiles_total == 5 * 2
+    assert (run / "replay_buffer.pkl").exists() and (run / "best_model.zip").exists()
+    ro, _ = evaluation.rollout(env_id, str(run), [20000, 20001])
+    assert np.isfinite(ro.returns).all() and (ro.length > 0).all()

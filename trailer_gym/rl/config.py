@@ -24,8 +24,8 @@ import trailer_gym  # noqa: F401  (registers the ids)
 from trailer_gym.rl.paths import HYPERPARAMS_DIR
 
 DEFAULT_ENV = "trailer_gym/TrailerSpeed-v0"
-ALGOS = ("ppo", "sac", "td3", "recurrent_ppo")  # recurrent_ppo: sb3-contrib's RecurrentPPO (LSTM)
-OFF_POLICY = ("sac", "td3")  # the algorithms with a replay buffer
+ALGOS = ("ppo", "sac", "td3", "recurrent_ppo", "tqc")  # sb3-contrib: RecurrentPPO (LSTM), TQC
+OFF_POLICY = ("sac", "td3", "tqc")  # the algorithms with a replay buffer
 RUN_DEFAULTS = {"seed": 0, "vec": "native", "eval_freq": 10_000, "eval_episodes": 8, "checkpoint_freq": 50_000}
 ZOO_KEYS = {"n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "noise_type", "noise_std",
             "residual", "residual_scale"}  # residual*: trailer_gym.rl.residual (not rl-zoo3 keys)

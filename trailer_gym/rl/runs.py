@@ -5,7 +5,7 @@ named, saving the state a resume needs, and summarising the run's evaluations.
 A run folder (``runs/<algo>_<env>_s<seed>_<time>_<microseconds>`` or ``--run-dir``) holds config.yml
 (the resolved configuration), command.txt, tb/, checkpoints/ (``rl_model_<N>_steps.zip`` with
 ``rl_model_vecnormalize_<N>_steps.pkl`` and, off-policy, ``rl_model_replay_buffer_<N>_steps.pkl``),
-best_model.zip + best_vecnormalize.pkl, evaluations.npz, model.zip, vecnormalize.pkl and (SAC, TD3)
+best_model.zip + best_vecnormalize.pkl, evaluations.npz, model.zip, vecnormalize.pkl and (SAC, TD3, TQC)
 replay_buffer.pkl.
 """
 
@@ -32,11 +32,12 @@ class RunError(Exception):
 
 
 def algo_class(algo: str):
-    """The SB3 class of ``ppo``, ``sac`` or ``td3``; sb3-contrib's RecurrentPPO for ``recurrent_ppo``."""
-    if algo == "recurrent_ppo":  # for the sensor-only variants: memory stands in for the hidden state
-        from sb3_contrib import RecurrentPPO
+    """The SB3 class of ``ppo``, ``sac`` or ``td3``; sb3-contrib's RecurrentPPO or TQC for ``recurrent_ppo``
+    or ``tqc``."""
+    if algo in ("recurrent_ppo", "tqc"):  # RecurrentPPO: memory stands in for the sensors' hidden state
+        from sb3_contrib import TQC, RecurrentPPO
 
-        return RecurrentPPO
+        return {"recurrent_ppo": RecurrentPPO, "tqc": TQC}[algo]
     from stable_baselines3 import PPO, SAC, TD3
 
     return {"ppo": PPO, "sac": SAC, "td3": TD3}[algo]

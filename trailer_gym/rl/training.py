@@ -8,7 +8,7 @@ config.yml (the resolved configuration), command.txt, tb/ (tensorboard: SB3's sc
 mean of every ``info["reward_*"]`` component and the failure rate), checkpoints/ (model and
 VecNormalize every ``checkpoint_freq`` steps), best_model.zip + best_vecnormalize.pkl (the
 ``EvalCallback`` on a fixed set of validation seeds, ``protocol.VALIDATION_SEED`` on), evaluations.npz,
-model.zip, vecnormalize.pkl and (SAC, TD3) replay_buffer.pkl (final).
+model.zip, vecnormalize.pkl and (SAC, TD3, TQC) replay_buffer.pkl (final).
 
 Ctrl-C (SIGINT) stops the run at the next environment step (an SB3 callback returning False), saves
 model.zip, vecnormalize.pkl and replay_buffer.pkl as at the end, writes interrupted.txt and exits
@@ -225,7 +225,7 @@ def train(env_id: str | None = None, algo: str | None = None, timesteps: int | N
     n = hp["n_envs"]
     cbs = [RewardComponentsCallback(),
            CheckpointCallback(save_freq=max(checkpoint_freq // n, 1), save_path=str(run / "checkpoints"),
-                              save_vecnormalize=True, save_replay_buffer=algo != "ppo")]
+                              save_vecnormalize=True, save_replay_buffer=algo in OFF_POLICY)]
     if eval_freq > 0:
         cbs.append(FixedSeedEvalCallback(eval_venv, n_eval_episodes=eval_episodes, eval_freq=max(eval_freq // n, 1),
                           best_model_save_path=str(run), log_path=str(run), deterministic=True, verbose=0,
