@@ -126,3 +126,7 @@ def test_a_tqc_residual_trains_from_its_hyperparameter_file_and_evaluates(tmp_pa
     assert (run / "replay_buffer.pkl").exists() and (run / "best_model.zip").exists()
     ro, _ = evaluation.rollout(env_id, str(run), [20000, 20001])
     assert np.isfinite(ro.returns).all() and (ro.length > 0).all()
+    bare = tmp_path / "bare"  # without config.yml the algorithm is found from the file
+    bare.mkdir()
+    (bare / "model.zip").write_bytes((run / "model.zip").read_bytes())
+    assert type(evaluation.ModelController(bare / "model.zip", unnormalized=True).model) is sb3_contrib.TQC

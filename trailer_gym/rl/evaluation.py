@@ -71,11 +71,17 @@ class ModelController:
         candidates = [algo] if algo else list(ALGOS)
         last = None
         for a in candidates:
+            cls = algo_class(a)
             try:
-                self.model = load_model(algo_class(a), path, device="cpu")
-                break
+                model = load_model(cls, path, device="cpu")
             except Exception as exc:  # noqa: BLE001 - try the next algorithm
                 last = exc
+                continue
+            # SAC.load takes a TQC file (and TQC.load a SAC one) without complaint: the policy tells them apart
+            if type(model.policy) in cls.policy_aliases.values():
+                self.model = model
+                break
+            last = TypeError(f"its policy is a {type(model.policy).__name__}, not {a}'s")
         else:
             raise RuntimeError(f"cannot load {path}: {last}")
         self.obs_rms = None
