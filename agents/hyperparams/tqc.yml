@@ -35,7 +35,7 @@ trailer_gym/TrailerHitchDamper-v0: &hitch_damper
   top_quantiles_to_drop_per_net: 2
   policy_kwargs: "dict(log_std_init=-1.0, net_arch=[256, 256], n_quantiles=25, n_critics=2)"
 
-trailer_gym/SuitcaseSpeed-v0: *trailer_speed
+trailer_gym/SuitcaseSpeed-v0: *trailer_speed  # sac.yml gives the suitcase the same settings
 
 # the realistic variants (docs/model.md#realistic-variants): the same settings as their v0 task
 trailer_gym/TrailerSpeedRealistic-v0: *trailer_speed

@@ -77,8 +77,8 @@ class ModelController:
             except Exception as exc:  # noqa: BLE001 - try the next algorithm
                 last = exc
                 continue
-            # SAC.load takes a TQC file (and TQC.load a SAC one) without complaint: the policy tells them apart
-            if type(model.policy) in cls.policy_aliases.values():
+            # guessing, the policy decides: SAC.load takes a TQC file (and TQC.load a SAC one) without complaint
+            if algo or type(model.policy) in cls.policy_aliases.values():
                 self.model = model
                 break
             last = TypeError(f"its policy is a {type(model.policy).__name__}, not {a}'s")
