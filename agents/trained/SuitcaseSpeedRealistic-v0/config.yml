@@ -1,8 +1,8 @@
 env_id: trailer_gym/SuitcaseSpeedRealistic-v0
-algo: sac
-seed: 4
+algo: tqc
+seed: 5
 vec: native
-n_timesteps: 200000
+n_timesteps: 100000
 n_envs: 8
 eval_freq: 12500
 eval_episodes: 64
@@ -11,7 +11,7 @@ checkpoint_freq: 50000
 resume: null
 hyperparams:
   n_envs: 8
-  n_timesteps: 200000
+  n_timesteps: 100000
   policy: MlpPolicy
   normalize: '{''norm_obs'': True, ''norm_reward'': False}'
   learning_rate: 0.001
@@ -23,10 +23,12 @@ hyperparams:
   train_freq: 1
   gradient_steps: 2
   ent_coef: auto
-  policy_kwargs: dict(log_std_init=-1.0, net_arch=[256, 256])
+  top_quantiles_to_drop_per_net: 2
+  policy_kwargs: dict(log_std_init=-1.0, net_arch=[256, 256], n_quantiles=25, n_critics=2)
   env_kwargs: dict(termination_penalty=1000.0)
   residual: dead_reckoning
   residual_scale: 0.5
+  residual_shield: true
 versions:
   trailer_gym: 0.1.0
   stable_baselines3: 2.9.2
