@@ -35,7 +35,7 @@ from typing import NamedTuple
 
 import numpy as np
 import yaml
-from rliable import metrics
+from scipy.stats import trim_mean
 
 from trailer_gym.rl.protocol import RUN_SEEDS
 
@@ -76,8 +76,9 @@ def configuration(config: dict) -> str:
 
 
 def iqm(scores) -> float:
-    """rliable's interquartile mean, the report's aggregate."""
-    return float(metrics.aggregate_iqm(np.asarray(scores, dtype=float)))
+    """The interquartile mean, the report's aggregate (rliable's ``aggregate_iqm`` is this 25 % trimmed
+    mean; scipy's, so that selection needs only the training extra)."""
+    return float(trim_mean(np.asarray(scores, dtype=float), proportiontocut=0.25, axis=None))
 
 
 def choose(runs, min_seeds: int = MIN_SEEDS) -> Selection:
