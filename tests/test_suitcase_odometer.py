@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 import trailer_gym  # noqa: F401
-from trailer_gym.rl.baselines import CarefulThenFast, DeadReckoning, make_baseline, search_careful_pace
+from trailer_gym.rl.baselines import (CarefulThenFast, CarefulUntilRocked, DeadReckoning, make_baseline,
+                                      search_careful_pace)
 
 SUITCASE = "trailer_gym/SuitcaseSpeed-v0"
 
@@ -112,3 +113,38 @@ def test_dead_reckoning_restarts_its_sum_at_an_episode_start():
     assert state[0, 1] == pytest.approx(0.5)  # 10 steps of 0.05 s at 1 m/s
     _, state = ctl.predict(obs, state, episode_start=np.array([True]))
     assert state[0, 1] == 0.0
+
+
+def test_careful_until_rocked_is_dead_reckoning_while_the_case_has_not_rocked():
+    env = gym.make(SUITCASE)
+    rocked = make_baseline("careful_until_rocked", env, SUITCASE)
+    reckon = make_baseline("dead_reckoning", env, SUITCASE)
+    obs, _ = env.reset(seed=2, options={"d0": 0.0, "v0": 1.6, "v_des": 1.5})  # no bump: nothing to feel
+    s1 = s2 = None
+    for _ in range(400):
+        a1, s1 = rocked.predict(obs, s1)
+        a2, s2 = reckon.predict(obs, s2)
+        np.testing.assert_array_equal(a1, a2)
+        obs, _, term, trunc, _ = env.step(a1)
+        if term or trunc:
+            break
+    assert s1[0, 3] == 0.0 and s1[0, 0] == 1.0  # never rocked; sped up past the farthest bump as dead_reckoning
+
+
+def test_careful_until_rocked_speeds_up_once_a_felt_bump_has_calmed_before_the_farthest_bump():
+    env = gym.make(SUITCASE)
+    ctl = CarefulUntilRocked(env.unwrapped.task)
+    obs, _ = env.reset(seed=0, options={"d0": 0.01, "distance": 0.4, "v0": 1.0, "v_des": 1.5})
+    state, latched_at, rocking = None, None, 0.0
+    for _ in range(400):
+        action, state = ctl.predict(obs, state)
+        rocking = max(rocking, abs(obs[3] * 2.0))  # omega_x [rad/s]
+        if latched_at is None and state[0, 0] == 1.0:
+            latched_at = state[0, 1]
+            assert abs(obs[3] * 2.0) < ctl.calm  # calm when it speeds up
+        obs, _, term, trunc, _ = env.step(action)
+        assert not term
+        if trunc:
+            break
+    assert rocking > ctl.rocked and state[0, 3] == 1.0  # the 1 cm bump rocked it and it remembered
+    assert latched_at is not None and 0.4 < latched_at < ctl.past  # fast after the bump, before 2 m

@@ -11,31 +11,33 @@ the whole vehicle with ``domain_randomization``); they are reference rows, not d
 other baseline knows at most the *nominal* vehicle (the env config's ``vehicle``) and the
 observation, as an engineer who ships it would. Names for ``make_baseline`` / evaluate.py:
 
-==================  ======================  ==========================================================
-name                env                     knows
-==================  ======================  ==========================================================
-none                all                     nothing (holds the speed; damper: c1 = c1_min)
-brake               TrailerSpeed            obs psi_d, v: brakes fully to 6 m/s once |psi_d| > 0.05
-sway_control        TrailerSpeed            obs psi_d, v, v_des (``full`` or ``sensors``): yaw-rate
-                                            envelope over 1.5 s, brake at 4 m/s^2 until it decays,
-                                            then back to v_des (tow-car trailer sway mitigation)
-constant:<c1>       TrailerHitchDamper      nothing (a fixed c1)
-best_constant       TrailerHitchDamper      the nominal vehicle: c1 tuned on training seeds
-                                            ``protocol.TUNING_SEEDS`` with domain_randomization off
-on_off              TrailerHitchDamper      obs u, u_d
-skyhook             TrailerHitchDamper      obs u_d, psi_d, phi_d + nominal geometry (l - e, f):
-                                            continuous skyhook on the trailer's centre of mass
-groundhook          TrailerHitchDamper      obs u_d, psi_d + nominal l: the same on the axle
-lqr_nominal         TrailerHitchDamper      full obs + the nominal vehicle (gains designed once)
-lqr_oracle, lqr     TrailerHitchDamper      full obs + the episode's TRUE vehicle (oracle; ``lqr`` is
-                                            the former public name, an alias)
-slow, careful       SuitcaseSpeed           obs omega_x, v
-careful_then_fast   SuitcaseSpeed with      obs distance, omega_x, v + the farthest bump of the scenario
-                    ``observe_distance``    (config obstacle_distance): at most 1.1 m/s until past it
-                                            and calm, then the top speed
-dead_reckoning      SuitcaseSpeed           obs omega_x, v + memory + the farthest bump: careful_then_fast
-                                            with the distance summed from the observed speed
-==================  ======================  ==========================================================
+====================  ======================  ==========================================================
+name                  env                     knows
+====================  ======================  ==========================================================
+none                  all                     nothing (holds the speed; damper: c1 = c1_min)
+brake                 TrailerSpeed            obs psi_d, v: brakes fully to 6 m/s once |psi_d| > 0.05
+sway_control          TrailerSpeed            obs psi_d, v, v_des (``full`` or ``sensors``): yaw-rate
+                                              envelope over 1.5 s, brake at 4 m/s^2 until it decays,
+                                              then back to v_des (tow-car trailer sway mitigation)
+constant:<c1>         TrailerHitchDamper      nothing (a fixed c1)
+best_constant         TrailerHitchDamper      the nominal vehicle: c1 tuned on training seeds
+                                              ``protocol.TUNING_SEEDS`` with domain_randomization off
+on_off                TrailerHitchDamper      obs u, u_d
+skyhook               TrailerHitchDamper      obs u_d, psi_d, phi_d + nominal geometry (l - e, f):
+                                              continuous skyhook on the trailer's centre of mass
+groundhook            TrailerHitchDamper      obs u_d, psi_d + nominal l: the same on the axle
+lqr_nominal           TrailerHitchDamper      full obs + the nominal vehicle (gains designed once)
+lqr_oracle, lqr       TrailerHitchDamper      full obs + the episode's TRUE vehicle (oracle; ``lqr`` is
+                                              the former public name, an alias)
+slow, careful         SuitcaseSpeed           obs omega_x, v
+careful_then_fast     SuitcaseSpeed with      obs distance, omega_x, v + the farthest bump of the scenario
+                      ``observe_distance``    (config obstacle_distance): at most 1.1 m/s until past it
+                                              and calm, then the top speed
+dead_reckoning        SuitcaseSpeed           obs omega_x, v + memory + the farthest bump: careful_then_fast
+                                              with the distance summed from the observed speed
+careful_until_rocked  SuitcaseSpeed           as dead_reckoning + whether the case has rocked (|omega_x|
+                                              once > 0.05): a felt bump is behind, fast once calm
+====================  ======================  ==========================================================
 """
 
 from __future__ import annotations
@@ -258,9 +260,35 @@ class DeadReckoning(CarefulThenFast):
         v = self.col(raw, "v")
         state[:, 1] += np.where(fresh, 0.0, 0.5 * (state[:, 2] + v) * self.dt)
         state[:, 2] = v
-        action, latch = self.decide(raw, state[:, 1], state[:, 0] > 0.5)
+        action, latch = self.decide(raw, self.walked(state), state[:, 0] > 0.5)
         state[:, 0] = latch
         return action
+
+    def walked(self, state: np.ndarray) -> np.ndarray:
+        """The distance ``decide`` compares with the farthest bump [m]."""
+        return state[:, 1]
+
+
+class CarefulUntilRocked(DeadReckoning):
+    """``dead_reckoning`` that also remembers whether the case has rocked: a bump that has been felt
+    (|omega_x| once above ``rocked``) is behind, so once calm the walker speeds up without walking on
+    to the farthest bump. There is one bump per episode (SuitcaseTaskConfig). The state row is
+    dead_reckoning's plus the rocked flag. ``rocked`` 0.05 rad/s: the brake rule's yaw-rate threshold;
+    on training seeds 100-355 every value in 0.02-0.2 rad/s gives the same episodes."""
+
+    name = "careful_until_rocked"
+    memory = 3
+
+    def __init__(self, task, target: float = 1.1, calm: float = 0.3, rocked: float = 0.05):
+        super().__init__(task, target, calm)
+        self.rocked = rocked  # [rad/s]
+
+    def step(self, raw, state, fresh):
+        state[:, 3] = np.maximum(state[:, 3], np.abs(self.col(raw, "omega_x")) > self.rocked)
+        return super().step(raw, state, fresh)
+
+    def walked(self, state):
+        return np.where(state[:, 3] > 0.5, np.inf, state[:, 1])
 
 
 def c1_to_action(task, c1: np.ndarray | float) -> np.ndarray:
@@ -521,6 +549,8 @@ def make_baseline(name: str, env: Any, env_id: str | None = None) -> Baseline:
         return CarefulThenFast(task)
     if name == "dead_reckoning":
         return DeadReckoning(task)
+    if name == "careful_until_rocked":
+        return CarefulUntilRocked(task)
     raise ValueError(f"unknown baseline {name!r}; valid: {', '.join(sorted(BASELINE_NAMES))} or constant:<c1 N s/m>")
 
 
@@ -530,10 +560,10 @@ DEFAULT_BASELINES = {
     "trailer_gym/TrailerSpeed-v0": ["none", "brake", "sway_control"],
     "trailer_gym/TrailerHitchDamper-v0": ["none", "best_constant", "on_off", "skyhook", "groundhook", "lqr_nominal",
                                           "lqr_oracle"],
-    "trailer_gym/SuitcaseSpeed-v0": ["none", "slow", "careful", "dead_reckoning"],
+    "trailer_gym/SuitcaseSpeed-v0": ["none", "slow", "careful", "dead_reckoning", "careful_until_rocked"],
     "trailer_gym/TrailerSpeedRealistic-v0": ["none", "brake", "sway_control"],
     "trailer_gym/TrailerHitchDamperRealistic-v0": ["none", "best_constant", "on_off", "skyhook", "groundhook"],
-    "trailer_gym/SuitcaseSpeedRealistic-v0": ["none", "slow", "careful", "dead_reckoning"],
+    "trailer_gym/SuitcaseSpeedRealistic-v0": ["none", "slow", "careful", "dead_reckoning", "careful_until_rocked"],
 }
 KNOWS = {
     "none": "nothing: holds the speed (damper: c1 = c1_min)",
@@ -555,6 +585,8 @@ KNOWS = {
                          "speed (tuned on seeds 0-31)",
     "dead_reckoning": "observation omega_x, v + memory + the scenario's farthest bump: careful_then_fast with the "
                       "distance integrated from the observed speed instead of an odometer",
+    "careful_until_rocked": "observation omega_x, v + memory + the scenario's farthest bump: dead_reckoning that "
+                            "also takes the bump as behind once |omega_x| has exceeded 0.05 rad/s",
 }
 ORACLES = {"lqr", "lqr_oracle"}
 BASELINE_NAMES = set(KNOWS)

@@ -26,7 +26,7 @@ hyperparams:
   top_quantiles_to_drop_per_net: 2
   policy_kwargs: dict(log_std_init=-1.0, net_arch=[256, 256], n_quantiles=25, n_critics=2)
   env_kwargs: dict(termination_penalty=1000.0)
-  residual: dead_reckoning
+  residual: careful_until_rocked
   residual_scale: 0.5
   residual_shield: true
 versions:
