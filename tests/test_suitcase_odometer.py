@@ -138,10 +138,11 @@ def test_careful_until_rocked_speeds_up_once_a_felt_bump_has_calmed_before_the_f
     state, latched_at, rocking = None, None, 0.0
     for _ in range(400):
         action, state = ctl.predict(obs, state)
-        rocking = max(rocking, abs(obs[3] * 2.0))  # omega_x [rad/s]
+        omega_x = abs(ctl.col(ctl.raw(obs[None]), "omega_x")[0])  # [rad/s], unscaled as the rule reads it
+        rocking = max(rocking, omega_x)
         if latched_at is None and state[0, 0] == 1.0:
             latched_at = state[0, 1]
-            assert abs(obs[3] * 2.0) < ctl.calm  # calm when it speeds up
+            assert omega_x < ctl.calm  # calm when it speeds up
         obs, _, term, trunc, _ = env.step(action)
         assert not term
         if trunc:
