@@ -68,6 +68,8 @@ def test_the_correction_is_scaled_added_and_clipped_to_the_action_range():
     ({"residual_shield": True}, "residual_shield is given without residual"),
     ({"residual": "sway_control", "residual_shield": "false"}, "residual_shield: must be true or false"),
     ({"residual": "sway_control", "residual_shield": 1}, "residual_shield: must be true or false"),
+    ({"residual_observe": True}, "residual_observe is given without residual"),
+    ({"residual": "sway_control", "residual_observe": "true"}, "residual_observe: must be true or false"),
 ])
 def test_bad_residual_hyperparameters_are_refused_by_name(hp, match):
     with pytest.raises(ValueError, match=match):
@@ -76,9 +78,11 @@ def test_bad_residual_hyperparameters_are_refused_by_name(hp, match):
 
 def test_residual_settings_default_scale_and_absence():
     assert residual_settings({}) is None
-    assert residual_settings({"residual": "on_off"}) == ("on_off", 1.0, False)
-    assert residual_settings({"residual": "lqr_nominal", "residual_scale": "0.25"}) == ("lqr_nominal", 0.25, False)
+    assert residual_settings({"residual": "on_off"}) == ("on_off", 1.0, False, False)
+    assert residual_settings({"residual": "lqr_nominal", "residual_scale": "0.25"}) == ("lqr_nominal", 0.25, False,
+                                                                                        False)
     assert residual_settings({"residual": "sway_control", "residual_shield": True}).shield is True
+    assert residual_settings({"residual": "sway_control", "residual_observe": True}).observe is True
 
 
 @pytest.mark.parametrize("env_id, base", [(SPEED, "sway_control"), ("trailer_gym/SuitcaseSpeed-v0", "dead_reckoning")])
@@ -176,3 +180,74 @@ def test_a_tqc_residual_trains_from_its_hyperparameter_file_and_evaluates(tmp_pa
     bare.mkdir()
     (bare / "model.zip").write_bytes((run / "model.zip").read_bytes())
     assert type(evaluation.ModelController(bare / "model.zip", unnormalized=True).model) is sb3_contrib.TQC
+
+
+SUITCASE_REAL = "trailer_gym/SuitcaseSpeedRealistic-v0"
+
+
+def test_an_observing_residual_sees_its_bases_action_distance_and_rocked_flag():
+    n, steps = 3, 260  # episodes of 120 steps: each member starts a second one (the memory starts afresh)
+    plain = NativeVecEnv(SUITCASE_REAL, n, max_episode_steps=120)
+    env = ResidualVecEnv(NativeVecEnv(SUITCASE_REAL, n, max_episode_steps=120), "careful_until_rocked", 0.5,
+                         SUITCASE_REAL, shield=True, observe=True)
+    width = plain.observation_space.shape[0]
+    assert env.observation_space.shape == (width + 4,)
+    baseline = make_baseline("careful_until_rocked", plain, SUITCASE_REAL)
+    names, scales = list(plain.venv.task.obs_names), baseline.scales
+    dt, past = plain.venv.task.config.control_dt, plain.venv.task.config.obstacle_distance.high
+    plain.seed(4)
+    env.seed(4)
+    obs_p, obs_r = plain.reset(), env.reset()
+    state, start = None, np.ones(n, bool)
+    walked, last_v, rocked = np.zeros(n), np.zeros(n), np.zeros(n, bool)  # the memory, written out here
+    ends = 0
+    for _ in range(steps):
+        v = obs_p[:, names.index("v")] * scales[names.index("v")]
+        omega_x = np.abs(obs_p[:, names.index("omega_x")] * scales[names.index("omega_x")])
+        walked = np.where(start, 0.0, walked + 0.5 * (last_v + v) * dt)
+        rocked = np.where(start, False, rocked) | (omega_x > 0.05)
+        last_v = v
+        action, state = baseline.predict(obs_p, state=state, episode_start=start)
+        assert all(env.observation_space.contains(o) for o in obs_r)
+        np.testing.assert_array_equal(obs_r[:, :width], obs_p)
+        np.testing.assert_allclose(obs_r[:, width], action[:, 0])  # the base's action on this observation
+        np.testing.assert_array_equal(obs_r[:, width + 1], state[:, 0])  # its latch
+        np.testing.assert_allclose(obs_r[:, width + 2], np.clip(walked / past, 0, 2), rtol=1e-5, atol=1e-6)
+        np.testing.assert_array_equal(obs_r[:, width + 3], rocked)
+        obs_p, _, done_p, _ = plain.step(action)
+        obs_r, _, done_r, infos = env.step(np.zeros((n, 1), np.float32))
+        np.testing.assert_array_equal(done_r, done_p)
+        for i in np.flatnonzero(done_r):  # SB3 stores the last observation of a timed-out episode: the same width
+            assert infos[i]["terminal_observation"].shape == (width + 4,)
+        start = done_p
+        ends += int(done_p.sum())
+    assert ends >= n and rocked.any()
+
+
+def test_an_observing_residual_run_trains_and_evaluates_on_its_wider_observation(tmp_path):
+    from stable_baselines3 import SAC
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    hp = {"residual": "careful_until_rocked", "residual_scale": 0.5, "residual_shield": True,
+          "residual_observe": True, "learning_starts": 64, "batch_size": 32, "buffer_size": 1000,
+          "gradient_steps": 1, "normalize": "{'norm_obs': True, 'norm_reward': False}"}
+    run = train(SUITCASE_REAL, "sac", timesteps=256, n_envs=2, seed=1, hyperparams=hp, run_dir=tmp_path / "run",
+                progress_bar=False, eval_freq=128, eval_episodes=2)
+    ctl = evaluation.ModelController(run / "model.zip")
+    env = NativeVecEnv(SUITCASE_REAL, 2)
+    ctl.attach(env, SUITCASE_REAL)  # the model's observation is wider than the env's: accepted
+    env.seed(20000)
+    raw = env.reset()
+    model = SAC.load(str(run / "model.zip"), device="cpu")
+    stats = VecNormalize.load(str(run / "vecnormalize.pkl"), ResidualVecEnv(
+        NativeVecEnv(SUITCASE_REAL, 2), "careful_until_rocked", 0.5, SUITCASE_REAL, True, True))
+    base, base_state = make_baseline("careful_until_rocked", env, SUITCASE_REAL).predict(raw)
+    seen = np.concatenate([raw, base, base_state[:, :1], np.zeros((2, 2))], axis=1)  # nothing walked, not rocked
+    correction, _ = model.predict(stats.normalize_obs(seen.astype(np.float32)), deterministic=True)
+    action, _ = ctl.predict(raw, episode_start=np.ones(2, bool))
+    np.testing.assert_allclose(action, np.minimum(np.clip(base + 0.5 * correction, -1, 1), np.where(base < 0, base, 1)),
+                               rtol=1e-6, atol=1e-6)
+    ro, _ = evaluation.rollout(SUITCASE_REAL, str(run), [20000, 20001])
+    assert np.isfinite(ro.returns).all() and (ro.length > 0).all()
+    summary = collect(SUITCASE_REAL, f"res={run}", results=tmp_path / "results", seeds=[20000])
+    assert "seeing its base's action and memory" in yaml.safe_load(summary.with_suffix(".config.yml").read_text())["knows"]

@@ -83,6 +83,7 @@ class Baseline:
 
     name = "baseline"
     memory = 0  # float columns each member keeps beyond the latch
+    feature_high = (1.0,)  # the upper bounds of ``features`` (each from 0)
 
     def __init__(self, task):
         self.task = task
@@ -127,6 +128,11 @@ class Baseline:
 
     def act(self, raw: np.ndarray, latch: np.ndarray):
         raise NotImplementedError
+
+    def features(self, state: np.ndarray) -> np.ndarray:
+        """What the rule remembers, as observation entries in [0, ``feature_high``] for a residual agent
+        (``residual_observe``): the latch; rules with a meaningful memory add to it."""
+        return state[:, :1]
 
     def __repr__(self) -> str:
         return f"<{self.name}>"
@@ -268,6 +274,12 @@ class DeadReckoning(CarefulThenFast):
         """The distance ``decide`` compares with the farthest bump [m]."""
         return state[:, 1]
 
+    feature_high = (1.0, 2.0)
+
+    def features(self, state):
+        """The latch and the distance walked as a fraction of the farthest bump's, up to 2."""
+        return np.column_stack([state[:, 0], np.clip(state[:, 1] / self.past, 0.0, 2.0)])
+
 
 class CarefulUntilRocked(DeadReckoning):
     """``dead_reckoning`` that also remembers whether the case has rocked: a bump that has been felt
@@ -289,6 +301,12 @@ class CarefulUntilRocked(DeadReckoning):
 
     def walked(self, state):
         return np.where(state[:, 3] > 0.5, np.inf, state[:, 1])
+
+    feature_high = (1.0, 2.0, 1.0)
+
+    def features(self, state):
+        """dead_reckoning's and the rocked flag."""
+        return np.column_stack([super().features(state), state[:, 3]])
 
 
 def c1_to_action(task, c1: np.ndarray | float) -> np.ndarray:

@@ -94,10 +94,10 @@ class ModelController:
 
     def attach(self, env, env_id: str) -> None:
         """Check ``env`` (``check_env``) and bind a residual agent's baseline to its task."""
-        self.check_env(env, env_id)
         if self.residual_settings is not None:
-            base, scale, shield = self.residual_settings
-            self.residual = ResidualAction(make_baseline(base, env, env_id), scale, shield)
+            s = self.residual_settings
+            self.residual = ResidualAction(make_baseline(s.base, env, env_id), s.scale, s.shield, s.observe)
+        self.check_env(env, env_id)
 
     def check_env(self, env, env_id: str) -> None:
         """Refuse an env the model was not trained for (another id, another obs_mode or observation
@@ -115,6 +115,8 @@ class ModelController:
         odometer, expected_odometer = getattr(config, "observe_distance", False), env_kwargs.get("observe_distance", False)
         space = getattr(env, "single_observation_space", None) or env.observation_space
         model_shape = tuple(self.model.observation_space.shape)
+        if self.residual is not None and self.residual.extra:  # residual_observe: the base's entries follow the env's
+            model_shape = (model_shape[0] - self.residual.extra,)
         if (expected_mode is not None and mode is not None and expected_mode != mode) or \
                 odometer != expected_odometer or tuple(space.shape) != model_shape:
             expected = expected_mode or "the one giving observations of shape " + str(model_shape)
@@ -128,17 +130,21 @@ class ModelController:
         """The model's action; a residual agent's (config ``residual``): its baseline's plus the
         correction, with state (the model's, the baseline's)."""
         raw = np.asarray(obs, dtype=np.float32)
-        obs = self.obs_rms.normalize_obs(raw).astype(np.float32) if self.obs_rms is not None else raw
         if self.residual_settings is None:
-            return self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
+            return self.model.predict(self.normalize(raw), state=state, episode_start=episode_start,
+                                      deterministic=deterministic)
         if self.residual is None:
             raise RunError(f"model {self.name} corrects baseline {self.residual_settings.base!r}: attach(env, env_id) "
                            "binds that baseline to an env first")
         model_state, base_state = state if state is not None else (None, None)
-        correction, model_state = self.model.predict(obs, state=model_state, episode_start=episode_start,
+        base, base_state = self.residual.propose(raw, base_state, episode_start)
+        seen = self.normalize(self.residual.observation(raw, base, base_state))
+        correction, model_state = self.model.predict(seen, state=model_state, episode_start=episode_start,
                                                      deterministic=deterministic)
-        action, base_state = self.residual(raw, correction, base_state, episode_start)
-        return action, (model_state, base_state)
+        return self.residual.combine(base, correction), (model_state, base_state)
+
+    def normalize(self, obs: np.ndarray) -> np.ndarray:
+        return self.obs_rms.normalize_obs(obs).astype(np.float32) if self.obs_rms is not None else obs
 
 
 def make_controller(spec: str, env, env_id: str, unnormalized: bool = False):

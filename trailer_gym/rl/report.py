@@ -97,10 +97,11 @@ def collect(env_id: str, spec: str, results: str | Path = "agents/results", run_
               "env_kwargs": env_kwargs or {}, "label": getattr(ctl, "name", name)}
     if not baseline:
         if ctl.residual_settings is not None:
-            base, _, shield = ctl.residual_settings
-            config["knows"] = (f"the observation + what its base {base} knows ({KNOWS.get(base, 'nothing')}): "
-                               "a residual policy" + (", never braking less than its base (residual_shield)"
-                                                      if shield else ""))
+            s = ctl.residual_settings
+            config["knows"] = (f"the observation + what its base {s.base} knows ({KNOWS.get(s.base, 'nothing')}): "
+                               "a residual policy" + (", seeing its base's action and memory (residual_observe)"
+                                                      if s.observe else "")
+                               + (", never braking less than its base (residual_shield)" if s.shield else ""))
         config["model"] = str(target)
         config["trained_config"] = getattr(ctl, "config", {}) or {}
     return write_run(results, env_id, name, run_seed, seeds, ro.returns, ro.failed, ro.causes, m, config)

@@ -16,8 +16,11 @@ tasks only, default false): where the baseline brakes (a negative action, a dece
 may brake harder but never less, so the agent cannot arrive at a bump or a sway faster than the
 rule that brakes for it; elsewhere the correction is free. A post-posed shield in the sense of
 Alshiekh et al., "Safe Reinforcement Learning via Shielding", AAAI 2018 (arXiv:1708.08611), with
-the baseline's own braking as the safe set. Needs the native vector env (the baseline is bound to
-its batched task).
+the baseline's own braking as the safe set. ``residual_observe`` (default false): the agent's
+observation is the env's followed by the baseline's action and what the baseline remembers
+(``Baseline.features``: its latch; the distance walked and the rocked flag for the suitcase rules),
+so that the agent knows which phase the rule is in instead of guessing it from one observation.
+Needs the native vector env (the baseline is bound to its batched task).
 """
 
 from __future__ import annotations
@@ -39,13 +42,14 @@ class ResidualSettings(NamedTuple):
     base: str  # the baseline's name
     scale: float  # the correction's range [action units]
     shield: bool = False  # keep the baseline's braking
+    observe: bool = False  # the agent also sees the baseline's action and memory
 
 
 def residual_settings(hp: dict[str, Any]) -> ResidualSettings | None:
     """The residual's settings from the hyperparameters, None without ``residual``; bad values are errors."""
     name = hp.get("residual")
     if name is None:
-        for key in ("residual_scale", "residual_shield"):
+        for key in ("residual_scale", "residual_shield", "residual_observe"):
             if key in hp:
                 raise ValueError(f"hyperparameter {key} is given without residual (the baseline it corrects)")
         return None
@@ -60,10 +64,11 @@ def residual_settings(hp: dict[str, Any]) -> ResidualSettings | None:
     if not (0.0 < scale <= MAX_SCALE):  # NaN fails too
         raise ValueError(f"hyperparameter residual_scale: must be in (0, {MAX_SCALE:g}] (action units), "
                          f"got {hp.get('residual_scale')!r}")
-    shield = hp.get("residual_shield", False)
-    if not isinstance(shield, bool):  # YAML's true/false; a string "false" would be truthy
-        raise ValueError(f"hyperparameter residual_shield: must be true or false, got {shield!r}")
-    return ResidualSettings(name, scale, shield)
+    flags = {key: hp.get(key, False) for key in ("residual_shield", "residual_observe")}
+    for key, value in flags.items():
+        if not isinstance(value, bool):  # YAML's true/false; a string "false" would be truthy
+            raise ValueError(f"hyperparameter {key}: must be true or false, got {value!r}")
+    return ResidualSettings(name, scale, flags["residual_shield"], flags["residual_observe"])
 
 
 def require_speed_task(task) -> None:
@@ -74,21 +79,48 @@ def require_speed_task(task) -> None:
 
 
 class ResidualAction:
-    """The env action from a raw (unnormalised) observation batch and the agent's correction."""
+    """The env action from a raw (unnormalised) observation batch and the agent's correction:
+    ``propose`` (the baseline's action, once per step: it updates the baseline's memory), then
+    ``combine``; ``observation`` is what an agent with ``observe`` sees."""
 
-    def __init__(self, base: Baseline, scale: float, shield: bool = False):
+    def __init__(self, base: Baseline, scale: float, shield: bool = False, observe: bool = False):
         if shield:
             require_speed_task(base.task)
-        self.base, self.scale, self.shield = base, float(scale), bool(shield)
+        self.base, self.scale, self.shield, self.observe = base, float(scale), bool(shield), bool(observe)
+        self.extra = 1 + len(base.feature_high) if observe else 0  # observation entries beyond the env's
 
-    def __call__(self, obs: np.ndarray, correction: np.ndarray, state=None, episode_start=None):
+    def propose(self, obs: np.ndarray, state=None, episode_start=None):
+        """The baseline's action (float32, the batch's shape) and its updated state."""
         base, state = self.base.predict(obs, state=state, episode_start=episode_start)
-        base = np.asarray(base, dtype=np.float32)
+        return np.asarray(base, dtype=np.float32), state
+
+    def combine(self, base: np.ndarray, correction: np.ndarray) -> np.ndarray:
         correction = np.asarray(correction, dtype=np.float32).reshape(base.shape)
         action = np.clip(base + self.scale * correction, -1.0, 1.0)
         if self.shield:  # where the baseline brakes, brake at least as hard
             action = np.where(base < 0, np.minimum(action, base), action)
-        return action.astype(np.float32), state
+        return action.astype(np.float32)
+
+    def __call__(self, obs: np.ndarray, correction: np.ndarray, state=None, episode_start=None):
+        base, state = self.propose(obs, state, episode_start)
+        return self.combine(base, correction), state
+
+    def observation(self, obs: np.ndarray, base: np.ndarray, state: np.ndarray) -> np.ndarray:
+        """The agent's observation: the env's, then (with ``observe``) the baseline's action and features."""
+        if not self.observe:
+            return obs
+        obs = np.asarray(obs, dtype=np.float32)
+        batch = obs.reshape(-1, obs.shape[-1])
+        seen = np.concatenate([batch, np.reshape(base, (len(batch), 1)), self.base.features(state)], axis=1)
+        return seen.astype(np.float32).reshape(obs.shape[:-1] + (seen.shape[1],))
+
+    def observation_space(self, space: gym.spaces.Box) -> gym.spaces.Box:
+        """``space`` extended by the entries ``observation`` appends, with their bounds."""
+        if not self.observe:
+            return space
+        high = np.asarray(self.base.feature_high, dtype=np.float32)
+        return gym.spaces.Box(np.concatenate([space.low, [-1.0], np.zeros_like(high)]).astype(np.float32),
+                              np.concatenate([space.high, [1.0], high]).astype(np.float32), dtype=np.float32)
 
 
 def check_residual_env(settings: ResidualSettings, env_id: str) -> None:
@@ -103,25 +135,32 @@ def check_residual_env(settings: ResidualSettings, env_id: str) -> None:
 
 class ResidualVecEnv(VecEnvWrapper):
     """An SB3 VecEnv whose actions are corrections to ``base``'s: below VecNormalize, so the
-    baseline reads the env's own observations."""
+    baseline reads the env's own observations. The baseline acts on each observation as it arrives,
+    so that an agent with ``observe`` sees that action before it corrects it."""
 
-    def __init__(self, venv, base: str, scale: float, env_id: str, shield: bool = False):
-        super().__init__(venv)
-        self.residual = ResidualAction(make_baseline(base, venv, env_id), scale, shield)
-        self._obs = None
+    def __init__(self, venv, base: str, scale: float, env_id: str, shield: bool = False, observe: bool = False):
+        residual = ResidualAction(make_baseline(base, venv, env_id), scale, shield, observe)
+        super().__init__(venv, observation_space=residual.observation_space(venv.observation_space))
+        self.residual = residual
+        self._base = None  # the baseline's action on the latest observations
         self._state = None
-        self._start = np.ones(self.num_envs, dtype=bool)
 
     def reset(self):
-        self._obs = self.venv.reset()
-        self._state, self._start = None, np.ones(self.num_envs, dtype=bool)
-        return self._obs
+        obs = self.venv.reset()
+        self._base, self._state = self.residual.propose(obs, None, np.ones(self.num_envs, dtype=bool))
+        return self.residual.observation(obs, self._base, self._state)
 
     def step_async(self, actions: np.ndarray) -> None:
-        env_actions, self._state = self.residual(self._obs, actions, self._state, self._start)
-        self.venv.step_async(env_actions)
+        self.venv.step_async(self.residual.combine(self._base, actions))
 
     def step_wait(self):
         obs, rewards, dones, infos = self.venv.step_wait()
-        self._obs, self._start = obs, np.asarray(dones, dtype=bool).copy()  # a done member's obs starts its next episode
-        return obs, rewards, dones, infos
+        dones = np.asarray(dones, dtype=bool)
+        if self.residual.observe:  # a finished episode's last observation, as the agent would have seen it
+            for i in np.flatnonzero(dones):
+                last = infos[i].get("terminal_observation")
+                if last is not None:
+                    base, state = self.residual.propose(last[None], self._state[i:i + 1].copy(), np.zeros(1, bool))
+                    infos[i]["terminal_observation"] = self.residual.observation(last[None], base, state)[0]
+        self._base, self._state = self.residual.propose(obs, self._state, dones)  # a done member's obs starts anew
+        return self.residual.observation(obs, self._base, self._state), rewards, dones, infos
