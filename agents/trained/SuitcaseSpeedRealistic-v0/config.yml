@@ -29,6 +29,7 @@ hyperparams:
   residual: careful_until_rocked
   residual_scale: 0.5
   residual_shield: true
+  residual_observe: true
 versions:
   trailer_gym: 0.1.0
   stable_baselines3: 2.9.2
