@@ -235,6 +235,8 @@ def test_an_observing_residual_run_trains_and_evaluates_on_its_wider_observation
                 progress_bar=False, eval_freq=128, eval_episodes=2)
     ctl = evaluation.ModelController(run / "model.zip")
     env = NativeVecEnv(SUITCASE_REAL, 2)
+    with pytest.raises(RunError, match="was trained on trailer_gym/SuitcaseSpeedRealistic-v0, not"):
+        ctl.attach(NativeVecEnv(SPEED, 1), SPEED)  # named before its baseline meets an env it cannot read
     ctl.attach(env, SUITCASE_REAL)  # the model's observation is wider than the env's: accepted
     env.seed(20000)
     raw = env.reset()

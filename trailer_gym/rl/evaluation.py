@@ -94,17 +94,22 @@ class ModelController:
 
     def attach(self, env, env_id: str) -> None:
         """Check ``env`` (``check_env``) and bind a residual agent's baseline to its task."""
+        self.check_id(env_id)  # before the baseline is bound: a wrong env is named as such
         if self.residual_settings is not None:
             s = self.residual_settings
             self.residual = ResidualAction(make_baseline(s.base, env, env_id), s.scale, s.shield, s.observe)
         self.check_env(env, env_id)
 
-    def check_env(self, env, env_id: str) -> None:
-        """Refuse an env the model was not trained for (another id, another obs_mode or observation
-        shape) with a message naming what the model expects, before a broadcast error could."""
+    def check_id(self, env_id: str) -> None:
         trained_id = self.config.get("env_id")
         if trained_id and canonical_id(trained_id) != canonical_id(env_id):
             raise RunError(f"model {self.name} was trained on {trained_id}, not {env_id}: pass --env {trained_id}")
+
+    def check_env(self, env, env_id: str) -> None:
+        """Refuse an env the model was not trained for (another id, another obs_mode or observation
+        shape) with a message naming what the model expects, before a broadcast error could."""
+        self.check_id(env_id)
+        trained_id = self.config.get("env_id")
         env_kwargs = (self.config.get("hyperparams") or {}).get("env_kwargs") or {}
         if isinstance(env_kwargs, str):
             env_kwargs = parse_literal(env_kwargs) or {}
