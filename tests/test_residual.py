@@ -100,8 +100,9 @@ def test_the_shield_keeps_the_baselines_braking_and_frees_the_rest(env_id, base)
         start = np.array([k == 0])
         a, state = baseline.predict(obs, state=state, episode_start=start)
         correction = rng.uniform(-1, 1, size=(1, 1)).astype(np.float32)
-        s_action, shielded_state = shielded(obs, correction, shielded_state, start)
-        f_action, free_state = free(obs, correction, free_state, start)
+        s_base, shielded_state = shielded.propose(obs, shielded_state, start)
+        f_base, free_state = free.propose(obs, free_state, start)
+        s_action, f_action = shielded.combine(s_base, correction), free.combine(f_base, correction)
         expected = np.clip(a + 0.5 * correction, -1, 1)
         if a[0, 0] < 0:  # braking: at least as hard as the rule, harder when the correction says so
             seen_brake = True

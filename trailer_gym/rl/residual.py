@@ -101,10 +101,6 @@ class ResidualAction:
             action = np.where(base < 0, np.minimum(action, base), action)
         return action.astype(np.float32)
 
-    def __call__(self, obs: np.ndarray, correction: np.ndarray, state=None, episode_start=None):
-        base, state = self.propose(obs, state, episode_start)
-        return self.combine(base, correction), state
-
     def observation(self, obs: np.ndarray, base: np.ndarray, state: np.ndarray) -> np.ndarray:
         """The agent's observation: the env's, then (with ``observe``) the baseline's action and features."""
         if not self.observe:
