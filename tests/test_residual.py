@@ -70,6 +70,8 @@ def test_the_correction_is_scaled_added_and_clipped_to_the_action_range():
     ({"residual": "sway_control", "residual_shield": 1}, "residual_shield: must be true or false"),
     ({"residual_observe": True}, "residual_observe is given without residual"),
     ({"residual": "sway_control", "residual_observe": "true"}, "residual_observe: must be true or false"),
+    ({"residual_until_latch": True}, "residual_until_latch is given without residual"),
+    ({"residual": "brake", "residual_until_latch": "yes"}, "residual_until_latch: must be true or false"),
 ])
 def test_bad_residual_hyperparameters_are_refused_by_name(hp, match):
     with pytest.raises(ValueError, match=match):
@@ -78,11 +80,12 @@ def test_bad_residual_hyperparameters_are_refused_by_name(hp, match):
 
 def test_residual_settings_default_scale_and_absence():
     assert residual_settings({}) is None
-    assert residual_settings({"residual": "on_off"}) == ("on_off", 1.0, False, False)
+    assert residual_settings({"residual": "on_off"}) == ("on_off", 1.0, False, False, False)
     assert residual_settings({"residual": "lqr_nominal", "residual_scale": "0.25"}) == ("lqr_nominal", 0.25, False,
-                                                                                        False)
+                                                                                        False, False)
     assert residual_settings({"residual": "sway_control", "residual_shield": True}).shield is True
     assert residual_settings({"residual": "sway_control", "residual_observe": True}).observe is True
+    assert residual_settings({"residual": "brake", "residual_until_latch": True}).until_latch is True
 
 
 @pytest.mark.parametrize("env_id, base", [(SPEED, "sway_control"), ("trailer_gym/SuitcaseSpeed-v0", "dead_reckoning")])
@@ -115,6 +118,38 @@ def test_the_shield_keeps_the_baselines_braking_and_frees_the_rest(env_id, base)
         if done[0]:
             break
     assert seen_brake and seen_free  # both branches were exercised
+
+
+@pytest.mark.parametrize("env_id, base", [(SPEED, "brake"), ("trailer_gym/SuitcaseSpeed-v0", "careful_until_rocked")])
+def test_until_latch_the_correction_acts_and_once_latched_the_rule_alone(env_id, base):
+    env = NativeVecEnv(env_id, 1)
+    baseline = make_baseline(base, env, env_id)
+    gated = ResidualAction(make_baseline(base, env, env_id), 0.5, until_latch=True)
+    env.seed(5)
+    obs = env.reset()
+    state = gated_state = None
+    latched_steps = free_steps = 0
+    rng = np.random.default_rng(1)
+    for k in range(400):  # the rule's own actions drive the env: it latches inside the episode
+        start = np.array([k == 0])
+        was_latched = state is not None and state[0, 0] > 0.5
+        a, state = baseline.predict(obs, state=state, episode_start=start)
+        correction = rng.uniform(-1, 1, size=(1, 1)).astype(np.float32)
+        g_base, gated_state = gated.propose(obs, gated_state, start)
+        action = gated.combine(g_base, correction, gated_state)
+        if state[0, 0] > 0.5:  # the latch set on this observation counts already
+            latched_steps += 1
+            assert action[0, 0] == a[0, 0]
+        else:
+            free_steps += 1
+            assert action[0, 0] == pytest.approx(float(np.clip(a[0, 0] + 0.5 * correction[0, 0], -1, 1)), abs=1e-6)
+        assert not (was_latched and state[0, 0] < 0.5)  # a latch holds to the episode's end
+        obs, _, done, _ = env.step(a)
+        if done[0]:
+            break
+    assert latched_steps > 0 and free_steps > 0
+    with pytest.raises(ValueError, match="combine needs the baseline's state"):
+        gated.combine(g_base, correction)
 
 
 def test_the_shield_is_refused_on_the_damper_before_a_run_folder_is_made(tmp_path):
@@ -230,7 +265,7 @@ def test_an_observing_residual_run_trains_and_evaluates_on_its_wider_observation
     from stable_baselines3.common.vec_env import VecNormalize
 
     hp = {"residual": "careful_until_rocked", "residual_scale": 0.5, "residual_shield": True,
-          "residual_observe": True, "learning_starts": 64, "batch_size": 32, "buffer_size": 1000,
+          "residual_observe": True, "residual_until_latch": True, "learning_starts": 64, "batch_size": 32, "buffer_size": 1000,
           "gradient_steps": 1, "normalize": "{'norm_obs': True, 'norm_reward': False}"}
     run = train(SUITCASE_REAL, "sac", timesteps=256, n_envs=2, seed=1, hyperparams=hp, run_dir=tmp_path / "run",
                 progress_bar=False, eval_freq=128, eval_episodes=2)
@@ -250,7 +285,21 @@ def test_an_observing_residual_run_trains_and_evaluates_on_its_wider_observation
     action, _ = ctl.predict(raw, episode_start=np.ones(2, bool))
     np.testing.assert_allclose(action, np.minimum(np.clip(base + 0.5 * correction, -1, 1), np.where(base < 0, base, 1)),
                                rtol=1e-6, atol=1e-6)
+    rule = make_baseline("careful_until_rocked", env, SUITCASE_REAL)
+    obs, state, rule_state, start, latched = raw, None, None, np.ones(2, bool), 0
+    for _ in range(400):  # residual_until_latch: once the rule has latched (full pace), the agent acts as it does
+        action, state = ctl.predict(obs, state=state, episode_start=start)
+        rule_action, rule_state = rule.predict(obs, state=rule_state, episode_start=start)
+        done_latching = rule_state[:, 0] > 0.5
+        np.testing.assert_array_equal(action[done_latching], rule_action[done_latching])
+        latched += int(done_latching.sum())
+        obs, _, done, _ = env.step(action)
+        start = done
+        if done.any():
+            break
+    assert latched > 0
     ro, _ = evaluation.rollout(SUITCASE_REAL, str(run), [20000, 20001])
     assert np.isfinite(ro.returns).all() and (ro.length > 0).all()
     summary = collect(SUITCASE_REAL, f"res={run}", results=tmp_path / "results", seeds=[20000])
-    assert "seeing its base's action and memory" in yaml.safe_load(summary.with_suffix(".config.yml").read_text())["knows"]
+    knows = yaml.safe_load(summary.with_suffix(".config.yml").read_text())["knows"]
+    assert "seeing its base's action and memory" in knows and "only until it latches" in knows

@@ -97,7 +97,8 @@ class ModelController:
         self.check_id(env_id)  # before the baseline is bound: a wrong env is named as such
         if self.residual_settings is not None:
             s = self.residual_settings
-            self.residual = ResidualAction(make_baseline(s.base, env, env_id), s.scale, s.shield, s.observe)
+            self.residual = ResidualAction(make_baseline(s.base, env, env_id), s.scale, s.shield, s.observe,
+                                           s.until_latch)
         self.check_env(env, env_id)
 
     def check_id(self, env_id: str) -> None:
@@ -146,7 +147,7 @@ class ModelController:
         seen = self.normalize(self.residual.observation(raw, base, base_state))
         correction, model_state = self.model.predict(seen, state=model_state, episode_start=episode_start,
                                                      deterministic=deterministic)
-        return self.residual.combine(base, correction), (model_state, base_state)
+        return self.residual.combine(base, correction, base_state), (model_state, base_state)
 
     def normalize(self, obs: np.ndarray) -> np.ndarray:
         return self.obs_rms.normalize_obs(obs).astype(np.float32) if self.obs_rms is not None else obs

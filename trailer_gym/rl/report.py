@@ -101,7 +101,9 @@ def collect(env_id: str, spec: str, results: str | Path = "agents/results", run_
             config["knows"] = (f"the observation + what its base {s.base} knows ({KNOWS.get(s.base, 'nothing')}): "
                                "a residual policy" + (", seeing its base's action and memory (residual_observe)"
                                                       if s.observe else "")
-                               + (", never braking less than its base (residual_shield)" if s.shield else ""))
+                               + (", never braking less than its base (residual_shield)" if s.shield else "")
+                               + (", correcting it only until it latches (residual_until_latch)"
+                                  if s.until_latch else ""))
         config["model"] = str(target)
         config["trained_config"] = getattr(ctl, "config", {}) or {}
     return write_run(results, env_id, name, run_seed, seeds, ro.returns, ro.failed, ro.causes, m, config)

@@ -20,6 +20,11 @@ the baseline's own braking as the safe set. ``residual_observe`` (default false)
 observation is the env's followed by the baseline's action and what the baseline remembers
 (``Baseline.features``: its latch; the distance walked and the rocked flag for the suitcase rules),
 so that the agent knows which phase the rule is in instead of guessing it from one observation.
+``residual_until_latch`` (default false): the correction is zero once the baseline has latched (its
+last phase: ``brake``'s braking, the suitcase rules' full pace once the bump is behind and the case
+calm), so the agent corrects the rule only while it is still deciding. Chosen on the validation
+block: the committed SuitcaseSpeedRealistic-v0 agent, with its correction zeroed there, lost to its
+rule on 7 of the 100 validation episodes instead of 15 (agents/results/README.md).
 Needs the native vector env (the baseline is bound to its batched task).
 """
 
@@ -36,6 +41,7 @@ from trailer_gym.rl.baselines import BASELINE_NAMES, Baseline, find_task, is_bas
 
 DEFAULT_SCALE = 1.0
 MAX_SCALE = 2.0  # the action range's width: a larger correction only clips
+FLAGS = ("residual_shield", "residual_observe", "residual_until_latch")  # ResidualSettings' booleans, in order
 
 
 class ResidualSettings(NamedTuple):
@@ -43,13 +49,14 @@ class ResidualSettings(NamedTuple):
     scale: float  # the correction's range [action units]
     shield: bool = False  # keep the baseline's braking
     observe: bool = False  # the agent also sees the baseline's action and memory
+    until_latch: bool = False  # no correction once the baseline has latched
 
 
 def residual_settings(hp: dict[str, Any]) -> ResidualSettings | None:
     """The residual's settings from the hyperparameters, None without ``residual``; bad values are errors."""
     name = hp.get("residual")
     if name is None:
-        for key in ("residual_scale", "residual_shield", "residual_observe"):
+        for key in ("residual_scale",) + FLAGS:
             if key in hp:
                 raise ValueError(f"hyperparameter {key} is given without residual (the baseline it corrects)")
         return None
@@ -64,11 +71,11 @@ def residual_settings(hp: dict[str, Any]) -> ResidualSettings | None:
     if not (0.0 < scale <= MAX_SCALE):  # NaN fails too
         raise ValueError(f"hyperparameter residual_scale: must be in (0, {MAX_SCALE:g}] (action units), "
                          f"got {hp.get('residual_scale')!r}")
-    flags = {key: hp.get(key, False) for key in ("residual_shield", "residual_observe")}
+    flags = {key: hp.get(key, False) for key in FLAGS}
     for key, value in flags.items():
         if not isinstance(value, bool):  # YAML's true/false; a string "false" would be truthy
             raise ValueError(f"hyperparameter {key}: must be true or false, got {value!r}")
-    return ResidualSettings(name, scale, flags["residual_shield"], flags["residual_observe"])
+    return ResidualSettings(name, scale, *(flags[key] for key in FLAGS))
 
 
 def require_speed_task(task) -> None:
@@ -83,10 +90,12 @@ class ResidualAction:
     ``propose`` (the baseline's action, once per step: it updates the baseline's memory), then
     ``combine``; ``observation`` is what an agent with ``observe`` sees."""
 
-    def __init__(self, base: Baseline, scale: float, shield: bool = False, observe: bool = False):
+    def __init__(self, base: Baseline, scale: float, shield: bool = False, observe: bool = False,
+                 until_latch: bool = False):
         if shield:
             require_speed_task(base.task)
         self.base, self.scale, self.shield, self.observe = base, float(scale), bool(shield), bool(observe)
+        self.until_latch = bool(until_latch)
         self.extra = 1 + len(base.feature_high) if observe else 0  # observation entries beyond the env's
 
     def propose(self, obs: np.ndarray, state=None, episode_start=None):
@@ -94,8 +103,13 @@ class ResidualAction:
         base, state = self.base.predict(obs, state=state, episode_start=episode_start)
         return np.asarray(base, dtype=np.float32), state
 
-    def combine(self, base: np.ndarray, correction: np.ndarray) -> np.ndarray:
+    def combine(self, base: np.ndarray, correction: np.ndarray, state: np.ndarray | None = None) -> np.ndarray:
+        """The env action from ``propose``'s action and state (``until_latch`` reads the latch in it)."""
         correction = np.asarray(correction, dtype=np.float32).reshape(base.shape)
+        if self.until_latch:
+            if state is None:
+                raise ValueError("residual_until_latch: combine needs the baseline's state from propose")
+            correction = np.where(np.reshape(state[:, 0] > 0.5, base.shape), 0.0, correction)
         action = np.clip(base + self.scale * correction, -1.0, 1.0)
         if self.shield:  # where the baseline brakes, brake at least as hard
             action = np.where(base < 0, np.minimum(action, base), action)
@@ -134,8 +148,9 @@ class ResidualVecEnv(VecEnvWrapper):
     baseline reads the env's own observations. The baseline acts on each observation as it arrives,
     so that an agent with ``observe`` sees that action before it corrects it."""
 
-    def __init__(self, venv, base: str, scale: float, env_id: str, shield: bool = False, observe: bool = False):
-        residual = ResidualAction(make_baseline(base, venv, env_id), scale, shield, observe)
+    def __init__(self, venv, base: str, scale: float, env_id: str, shield: bool = False, observe: bool = False,
+                 until_latch: bool = False):
+        residual = ResidualAction(make_baseline(base, venv, env_id), scale, shield, observe, until_latch)
         super().__init__(venv, observation_space=residual.observation_space(venv.observation_space))
         self.residual = residual
         self._base = None  # the baseline's action on the latest observations
@@ -147,7 +162,7 @@ class ResidualVecEnv(VecEnvWrapper):
         return self.residual.observation(obs, self._base, self._state)
 
     def step_async(self, actions: np.ndarray) -> None:
-        self.venv.step_async(self.residual.combine(self._base, actions))
+        self.venv.step_async(self.residual.combine(self._base, actions, self._state))
 
     def step_wait(self):
         obs, rewards, dones, infos = self.venv.step_wait()
