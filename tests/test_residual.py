@@ -265,8 +265,8 @@ def test_an_observing_residual_run_trains_and_evaluates_on_its_wider_observation
     from stable_baselines3.common.vec_env import VecNormalize
 
     hp = {"residual": "careful_until_rocked", "residual_scale": 0.5, "residual_shield": True,
-          "residual_observe": True, "residual_until_latch": True, "learning_starts": 64, "batch_size": 32, "buffer_size": 1000,
-          "gradient_steps": 1, "normalize": "{'norm_obs': True, 'norm_reward': False}"}
+          "residual_observe": True, "residual_until_latch": True, "learning_starts": 64, "batch_size": 32,
+          "buffer_size": 1000, "gradient_steps": 1, "normalize": "{'norm_obs': True, 'norm_reward': False}"}
     run = train(SUITCASE_REAL, "sac", timesteps=256, n_envs=2, seed=1, hyperparams=hp, run_dir=tmp_path / "run",
                 progress_bar=False, eval_freq=128, eval_episodes=2)
     ctl = evaluation.ModelController(run / "model.zip")
