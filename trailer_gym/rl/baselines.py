@@ -119,10 +119,15 @@ class Baseline:
         action = np.clip(np.asarray(action, dtype=np.float32).reshape(n, 1), -1.0, 1.0)
         return (action[0] if single else action), state
 
+    @staticmethod
+    def latched(state: np.ndarray) -> np.ndarray:
+        """Each member's latch (column 0 of its state row) as a bool."""
+        return state[:, 0] > 0.5
+
     def step(self, raw: np.ndarray, state: np.ndarray, fresh: np.ndarray) -> np.ndarray:
         """The actions for one control step; updates ``state`` in place. Rules without memory
         implement ``act`` on the latch alone."""
-        action, latch = self.act(raw, state[:, 0] > 0.5)
+        action, latch = self.act(raw, self.latched(state))
         state[:, 0] = latch
         return action
 
@@ -204,8 +209,7 @@ class SwayControl(Baseline):
         state[:, 1:] = np.roll(state[:, 1:], 1, axis=1)
         state[:, 1] = np.abs(self.col(raw, "psi_d"))
         amp = state[:, 1:].max(axis=1)
-        braking = state[:, 0] > 0.5
-        braking = np.where(braking, amp >= self.off, amp > self.on)
+        braking = np.where(self.latched(state), amp >= self.off, amp > self.on)
         state[:, 0] = braking
         cfg = self.task.config
         v, v_des = self.col(raw, "v"), self.col(raw, "v_des")
@@ -266,7 +270,7 @@ class DeadReckoning(CarefulThenFast):
         v = self.col(raw, "v")
         state[:, 1] += np.where(fresh, 0.0, 0.5 * (state[:, 2] + v) * self.dt)
         state[:, 2] = v
-        action, latch = self.decide(raw, self.walked(state), state[:, 0] > 0.5)
+        action, latch = self.decide(raw, self.walked(state), self.latched(state))
         state[:, 0] = latch
         return action
 

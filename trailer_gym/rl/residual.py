@@ -22,9 +22,10 @@ observation is the env's followed by the baseline's action and what the baseline
 so that the agent knows which phase the rule is in instead of guessing it from one observation.
 ``residual_until_latch`` (default false): the correction is zero once the baseline has latched (its
 last phase: ``brake``'s braking, the suitcase rules' full pace once the bump is behind and the case
-calm), so the agent corrects the rule only while it is still deciding. Chosen on the validation
-block: the committed SuitcaseSpeedRealistic-v0 agent, with its correction zeroed there, lost to its
-rule on 7 of the 100 validation episodes instead of 15 (agents/results/README.md).
+calm; ``sway_control``'s latch releases, so there: while it brakes), so the agent corrects the rule
+only while it is still deciding. Chosen on the validation block: the committed
+SuitcaseSpeedRealistic-v0 agent, with its correction zeroed there, lost to its rule on 7 of the 100
+validation episodes instead of 15 (agents/results/README.md).
 Needs the native vector env (the baseline is bound to its batched task).
 """
 
@@ -109,7 +110,7 @@ class ResidualAction:
         if self.until_latch:
             if state is None:
                 raise ValueError("residual_until_latch: combine needs the baseline's state from propose")
-            correction = np.where(np.reshape(state[:, 0] > 0.5, base.shape), 0.0, correction)
+            correction = np.where(np.reshape(self.base.latched(state), base.shape), 0.0, correction)
         action = np.clip(base + self.scale * correction, -1.0, 1.0)
         if self.shield:  # where the baseline brakes, brake at least as hard
             action = np.where(base < 0, np.minimum(action, base), action)
