@@ -49,6 +49,8 @@ RUN_FILES = ("config.yml", "command.txt", "model.zip", "vecnormalize.pkl", "best
              "checkpoints/rl_model_vecnormalize_2048_steps.pkl")
 
 
+CLUSTER_TIMEOUT = 900  # [s] for the whole script inside the namespace
+DEAD_WAIT = 60.0  # [s] the longest wait for the GCS to mark a killed node dead (~5 s: cluster.LOOPBACK_ENV)
 LONG_T = 300.0  # [s] settling time of the longer chart (~1 s per 8-point chunk), whose node is killed after KILL_AFTER
 KILL_AFTER = 2.5  # [s]
 
@@ -146,7 +148,7 @@ def inside(out: Path) -> None:
         report["sweep_rc"] = proc.wait(timeout=240)
         log.close()
         report["attempts"] = sorted(f.name for f in attempts.glob("*.json"))
-        t_dead = time.time() + 20
+        t_dead = time.time() + DEAD_WAIT
         while sum(n["Alive"] for n in ray.nodes()) > 1 and time.time() < t_dead:
             time.sleep(0.2)
         report["alive_nodes_after"] = sum(n["Alive"] for n in ray.nodes())
@@ -177,7 +179,8 @@ def inside(out: Path) -> None:
         # a fresh node (port offset 2): a raylet restarted on the killed one's port has been seen to
         # die within seconds of `ray start`, run after run on one machine
         cluster.add_node(2)
-        while sum(n["Alive"] for n in ray.nodes()) < 2 and time.time() < deadline + 60:
+        t_alive = time.time() + DEAD_WAIT
+        while sum(n["Alive"] for n in ray.nodes()) < 2 and time.time() < t_alive:
             time.sleep(0.2)
         import threading
 
@@ -191,7 +194,7 @@ def inside(out: Path) -> None:
         long = chart(ex, long=True)
         killer.join()
         np.savez(out / "chart_long_ray.npz", amp=long["amp"], lift=long["lift"])
-        t_dead = time.time() + 20  # the GCS marks the node dead after ~3 missed health checks
+        t_dead = time.time() + DEAD_WAIT
         while sum(n["Alive"] for n in ray.nodes()) > 1 and time.time() < t_dead:
             time.sleep(0.2)
         report["sim_kill"]["alive_after"] = sum(n["Alive"] for n in ray.nodes())
@@ -309,6 +312,18 @@ def _loopback(text: str) -> bool:
     return ip.is_loopback or bool(getattr(ip, "ipv4_mapped", None) and ip.ipv4_mapped.is_loopback)
 
 
+def _text(out: bytes | str | None) -> str:
+    return out.decode(errors="replace") if isinstance(out, bytes) else out or ""
+
+
+def _stages_done(out: Path) -> str:
+    """The stages the script inside finished, with their times: where a timed-out run was."""
+    try:
+        return f"stages done (s since start): {json.loads((out / 'report.json').read_text())['times']}"
+    except (OSError, ValueError, KeyError):
+        return "no stage done (no report.json)"
+
+
 def _policy_bytes(run: Path) -> bytes:
     with zipfile.ZipFile(run / "model.zip") as z:
         return z.read("policy.pth")
@@ -324,8 +339,12 @@ def test_two_node_loopback_cluster(tmp_path):
     env = {**os.environ, **LOOPBACK_ENV, "NUMBA_CACHE_DIR": os.environ.get("NUMBA_CACHE_DIR", "/tmp/numba_ray"),
            "PYTHONPATH": str(REPO)}
     t0 = time.time()
-    proc = subprocess.run(namespaced([sys.executable, str(Path(__file__).resolve()), "--inside", str(tmp_path)]),
-                          capture_output=True, text=True, timeout=420, env=env, cwd=REPO)
+    try:  # ~270 s on 2 idle cores; CI's machine has been twice as slow
+        proc = subprocess.run(namespaced([sys.executable, str(Path(__file__).resolve()), "--inside", str(tmp_path)]),
+                              capture_output=True, text=True, timeout=CLUSTER_TIMEOUT, env=env, cwd=REPO)
+    except subprocess.TimeoutExpired as exc:
+        pytest.fail(f"the cluster script ran past {CLUSTER_TIMEOUT} s; {_stages_done(tmp_path)}\n"
+                    f"{_text(exc.stdout)[-3000:]}\n{_text(exc.stderr)[-3000:]}")
     wall = time.time() - t0
     assert (tmp_path / "report.json").exists(), f"rc {proc.returncode}\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
     report = json.loads((tmp_path / "report.json").read_text())

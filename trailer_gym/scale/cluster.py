@@ -17,7 +17,8 @@ tells whether this process is in such a namespace; ``LoopbackCluster`` refuses t
 
 The environment of every node: ``RAY_AUTH_MODE=disabled`` (Ray 2.61 enables token authentication
 for clusters; a real cluster should keep it on: ``ray get-auth-token --generate``),
-``RAY_USAGE_STATS_ENABLED=0`` and fast node-failure detection (a dead node is noticed in ~3 s).
+``RAY_USAGE_STATS_ENABLED=0`` and fast node-failure detection that tolerates a busy node (a killed
+node is noticed in ~5 s; a live one must leave 5 health checks of 5 s each unanswered).
 """
 
 from __future__ import annotations
@@ -38,10 +39,13 @@ import psutil
 LOOPBACK_ENV = {
     "RAY_AUTH_MODE": "disabled",
     "RAY_USAGE_STATS_ENABLED": "0",
+    # a killed node refuses the GCS's health check at once, so it is marked dead after threshold x period (~5 s);
+    # a live node is only taken for dead after 5 checks in a row unanswered for 5 s each. (A 1 s timeout and a
+    # threshold of 3 take a raylet that stalls for ~3 s on a loaded 2-core machine for dead.)
     "RAY_health_check_initial_delay_ms": "1000",
     "RAY_health_check_period_ms": "1000",
-    "RAY_health_check_timeout_ms": "1000",
-    "RAY_health_check_failure_threshold": "3",
+    "RAY_health_check_timeout_ms": "5000",
+    "RAY_health_check_failure_threshold": "5",
 }
 HEAD_PORT = 6379
 NODE_MANAGER_PORT = 23100  # node i's raylet listens on NODE_MANAGER_PORT + i (how kill_node finds it)
