@@ -16,7 +16,8 @@ only), and the script
    Ray re-runs the lost tasks and the sweep completes with the same bits;
 6. ``ray stop``s the cluster and lists any Ray process left.
 
-The test (outside the namespace) then checks the report against a serial run in this process:
+The test (outside the namespace) first makes the serial references in this process (their numba kernels,
+cached, are what the cluster's workers load) and then checks the report against them:
 the chart bit-equal, every run folder complete, models and evaluations bit-equal to train.py runs
 with the same seeds (PPO on CPU with one torch thread is deterministic).
 """
@@ -49,7 +50,8 @@ RUN_FILES = ("config.yml", "command.txt", "model.zip", "vecnormalize.pkl", "best
              "checkpoints/rl_model_vecnormalize_2048_steps.pkl")
 
 
-CLUSTER_TIMEOUT = 900  # [s] for the whole script inside the namespace
+CLUSTER_TIMEOUT = 1200  # [s] for the whole script inside the namespace
+STAGE_TIMEOUT = 300  # [s] for one stage's command; each takes 20-100 s on 2 idle cores
 DEAD_WAIT = 60.0  # [s] the longest wait for the GCS to mark a killed node dead (~5 s: cluster.LOOPBACK_ENV)
 LONG_T = 300.0  # [s] settling time of the longer chart (~1 s per 8-point chunk), whose node is killed after KILL_AFTER
 KILL_AFTER = 2.5  # [s]
@@ -118,7 +120,7 @@ def inside(out: Path) -> None:
         cmd = [sys.executable, "-m", "trailer_gym.scale.sweep", "--address", cluster.address, "--storage",
                str(out / "sweeps"), "--verbose", "0"]
         err = subprocess.run([*cmd, "--env", ENVS[0], "--algo", "ppo", "--seeds=-1", "--name", "bad",
-                              "--max-failures", "1", "--", *TINY], capture_output=True, text=True, timeout=120,
+                              "--max-failures", "1", "--", *TINY], capture_output=True, text=True, timeout=STAGE_TIMEOUT,
                              cwd=REPO)
         (out / "bad_sweep.log").write_text(err.stdout + err.stderr)
         report["bad_sweep"] = {"rc": err.returncode,
@@ -131,7 +133,7 @@ def inside(out: Path) -> None:
         proc = subprocess.Popen(sweep_cmd, stdout=log, stderr=subprocess.STDOUT, cwd=REPO)
         attempts = out / "sweeps/tiny/attempts"
         killed = None
-        deadline = time.time() + 90
+        deadline = time.time() + STAGE_TIMEOUT
         while time.time() < deadline and proc.poll() is None and killed is None:
             for f in attempts.glob("*.json") if attempts.exists() else []:
                 try:
@@ -145,7 +147,7 @@ def inside(out: Path) -> None:
             time.sleep(0.2)
         report["killed"] = killed
         mark("node_killed")
-        report["sweep_rc"] = proc.wait(timeout=240)
+        report["sweep_rc"] = proc.wait(timeout=2 * STAGE_TIMEOUT)
         log.close()
         report["attempts"] = sorted(f.name for f in attempts.glob("*.json"))
         t_dead = time.time() + DEAD_WAIT
@@ -160,16 +162,16 @@ def inside(out: Path) -> None:
         log = open(out / "resume.log", "w")
         proc = subprocess.Popen(resume_cmd, stdout=log, stderr=subprocess.STDOUT, cwd=REPO)
         done: list = []
-        deadline = time.time() + 120
+        deadline = time.time() + STAGE_TIMEOUT
         while time.time() < deadline and proc.poll() is None and not done:
             done = re.findall(r"\] (\S+): done", (out / "resume.log").read_text())
             time.sleep(0.1)
         proc.send_signal(signal.SIGINT)
         resume_attempts = out / "sweeps/resume/attempts"
-        report["interrupted"] = {"done": done, "rc": proc.wait(timeout=120),
+        report["interrupted"] = {"done": done, "rc": proc.wait(timeout=STAGE_TIMEOUT),
                                  "attempts": sorted(f.name for f in resume_attempts.glob("*.json"))}
         log.close()
-        again = subprocess.run(resume_cmd, capture_output=True, text=True, timeout=180, cwd=REPO)
+        again = subprocess.run(resume_cmd, capture_output=True, text=True, timeout=STAGE_TIMEOUT, cwd=REPO)
         (out / "resume_again.log").write_text(again.stdout + again.stderr)
         report["again"] = {"rc": again.returncode, "restored": "restoring sweep" in again.stdout,
                            "attempts": sorted(f.name for f in resume_attempts.glob("*.json"))}
@@ -324,6 +326,10 @@ def _stages_done(out: Path) -> str:
         return "no stage done (no report.json)"
 
 
+def _run_name(env_id: str, seed: int) -> str:
+    return f"ppo_{env_id.split('/')[-1]}_s{seed}"
+
+
 def _policy_bytes(run: Path) -> bytes:
     with zipfile.ZipFile(run / "model.zip") as z:
         return z.read("policy.pth")
@@ -336,8 +342,18 @@ def test_two_node_loopback_cluster(tmp_path):
 
     from trailer_gym.scale.cluster import LOOPBACK_ENV
 
-    env = {**os.environ, **LOOPBACK_ENV, "NUMBA_CACHE_DIR": os.environ.get("NUMBA_CACHE_DIR", "/tmp/numba_ray"),
-           "PYTHONPATH": str(REPO)}
+    # the serial references first: they compile the kernels into this process's numba cache, which the cluster's
+    # workers share (the environment is inherited), so no worker compiles them itself: on a fresh 2-core machine,
+    # workers compiling side by side made the stages several times slower
+    sys.path.insert(0, str(REPO))
+    from trailer_gym.rl.training import main as train_main
+
+    serial, long_serial = chart(), chart(long=True)
+    refs = {(env_id, seed): train_main(["--env", env_id, "--algo", "ppo", "--seed", str(seed), "--run-dir",
+                                        str(tmp_path / "serial" / _run_name(env_id, seed)), "--threads", "1",
+                                        "--no-progress-bar", *TINY])
+            for env_id in ENVS for seed in SEEDS}
+    env = {**os.environ, **LOOPBACK_ENV, "PYTHONPATH": str(REPO)}
     t0 = time.time()
     try:  # ~270 s on 2 idle cores; CI's machine has been twice as slow
         proc = subprocess.run(namespaced([sys.executable, str(Path(__file__).resolve()), "--inside", str(tmp_path)]),
@@ -358,7 +374,6 @@ def test_two_node_loopback_cluster(tmp_path):
     # simulation sweep: 8 tasks over both nodes, bit-equal to the in-process run; a raising chunk reported
     assert report["chart_tasks"] == 8 and len(report["chart_nodes"]) == 2, context
     ray_chart = np.load(tmp_path / "chart_ray.npz")
-    serial = chart()
     assert ray_chart["amp"].tobytes() == serial["amp"].tobytes()
     assert ray_chart["lift"].tobytes() == serial["lift"].tobytes()
     assert ray_chart["status"].tolist() == serial["status"].astype(str).tolist()
@@ -366,7 +381,7 @@ def test_two_node_loopback_cluster(tmp_path):
     assert report["sim_error"]["message"].endswith("chunk 1: ValueError: bad point 3"), report["sim_error"]
     # the longer simulation sweep lost the second node while it ran and still gives the serial bits
     assert report["sim_kill"]["processes"] >= 1 and report["sim_kill"]["alive_after"] == 1, context
-    long_ray, long_serial = np.load(tmp_path / "chart_long_ray.npz"), chart(long=True)
+    long_ray = np.load(tmp_path / "chart_long_ray.npz")
     assert long_ray["amp"].tobytes() == long_serial["amp"].tobytes()
     assert long_ray["lift"].tobytes() == long_serial["lift"].tobytes()
     # own error: ERROR with its message, trained once, its retry re-raised at once; exit status 1
@@ -387,18 +402,14 @@ def test_two_node_loopback_cluster(tmp_path):
     new_attempts = set(report["again"]["attempts"]) - set(report["interrupted"]["attempts"])
     assert new_attempts and not {a.rsplit(".", 2)[0] for a in new_attempts} & set(first), context
     # every run folder complete and equal to a serial train.py run with the same seed
-    sys.path.insert(0, str(REPO))
-    from trailer_gym.rl.training import main as train_main
-
     runs = tmp_path / "sweeps/tiny/runs"
     for env_id in ENVS:
         for seed in SEEDS:
-            run = runs / f"ppo_{env_id.split('/')[-1]}_s{seed}"
+            run = runs / _run_name(env_id, seed)
             for name in RUN_FILES:
                 assert (run / name).is_file(), (run, name)
             assert list((run / "tb").rglob("events.out.tfevents.*"))
-            ref = train_main(["--env", env_id, "--algo", "ppo", "--seed", str(seed), "--run-dir",
-                              str(tmp_path / "serial" / run.name), "--threads", "1", "--no-progress-bar", *TINY])
+            ref = refs[env_id, seed]
             assert _policy_bytes(run) == _policy_bytes(ref), run.name
             a, b = np.load(run / "evaluations.npz"), np.load(ref / "evaluations.npz")
             assert a["results"].tobytes() == b["results"].tobytes() and a["timesteps"].tolist() == [1024, 2048]
@@ -420,8 +431,7 @@ def test_hpo_on_loopback_ray(tmp_path):
 
     from trailer_gym.scale.cluster import LOOPBACK_ENV, namespaced
 
-    env = {**os.environ, **LOOPBACK_ENV, "NUMBA_CACHE_DIR": os.environ.get("NUMBA_CACHE_DIR", "/tmp/numba_ray"),
-           "PYTHONPATH": str(REPO)}
+    env = {**os.environ, **LOOPBACK_ENV, "PYTHONPATH": str(REPO)}  # this process's numba cache, with its kernels
     cmd = [sys.executable, "-m", "trailer_gym.scale.hpo", "--env", "TrailerSpeed-v0", "--algo", "ppo", "--trials", "4",
            "--timesteps", "2048", "--segments", "2", "--storage", str(tmp_path), "--name", "hpo", "--verbose", "0",
            "--", "--eval-episodes", "2", "--checkpoint-freq", "100000", "--hyperparams", "n_envs=4", "n_epochs=2"]
