@@ -120,8 +120,8 @@ def inside(out: Path) -> None:
         cmd = [sys.executable, "-m", "trailer_gym.scale.sweep", "--address", cluster.address, "--storage",
                str(out / "sweeps"), "--verbose", "0"]
         err = subprocess.run([*cmd, "--env", ENVS[0], "--algo", "ppo", "--seeds=-1", "--name", "bad",
-                              "--max-failures", "1", "--", *TINY], capture_output=True, text=True, timeout=STAGE_TIMEOUT,
-                             cwd=REPO)
+                              "--max-failures", "1", "--", *TINY], capture_output=True, text=True,
+                             timeout=STAGE_TIMEOUT, cwd=REPO)
         (out / "bad_sweep.log").write_text(err.stdout + err.stderr)
         report["bad_sweep"] = {"rc": err.returncode,
                                "attempts": len(list((out / "sweeps/bad/attempts").glob("*.json")))}
