@@ -52,7 +52,7 @@ RUN_FILES = ("config.yml", "command.txt", "model.zip", "vecnormalize.pkl", "best
 
 CLUSTER_TIMEOUT = 1200  # [s] for the whole script inside the namespace
 STAGE_TIMEOUT = 300  # [s] for one stage's command; each takes 20-100 s on 2 idle cores
-DEAD_WAIT = 60.0  # [s] the longest wait for the GCS to mark a killed node dead (~5 s: cluster.LOOPBACK_ENV)
+DEAD_WAIT = 60.0  # [s] the longest wait for a node's death (~5 s: cluster.LOOPBACK_ENV) or arrival in ray.nodes()
 LONG_T = 300.0  # [s] settling time of the longer chart (~1 s per 8-point chunk), whose node is killed after KILL_AFTER
 KILL_AFTER = 2.5  # [s]
 
@@ -73,6 +73,13 @@ def _boom(items, fail_at):
     return [x * 2 for x in items]
 
 
+def _wait_until(done, timeout: float = DEAD_WAIT) -> None:
+    """Poll ``done()`` every 0.2 s until it holds or ``timeout`` s have passed (the caller checks the outcome)."""
+    end = time.time() + timeout
+    while not done() and time.time() < end:
+        time.sleep(0.2)
+
+
 # --------------------------------------------------------------------------------------- inside the namespace
 def inside(out: Path) -> None:
     from trailer_gym.scale.cluster import LOOPBACK_ENV, NODE_MANAGER_PORT, LoopbackCluster, in_loopback_namespace
@@ -86,6 +93,9 @@ def inside(out: Path) -> None:
 
     t0 = time.time()
     report: dict = {"loopback_namespace": in_loopback_namespace(), "times": {}}
+
+    def alive() -> int:
+        return sum(n["Alive"] for n in ray.nodes())
 
     def mark(name):
         report["times"][name] = round(time.time() - t0, 1)
@@ -150,10 +160,8 @@ def inside(out: Path) -> None:
         report["sweep_rc"] = proc.wait(timeout=2 * STAGE_TIMEOUT)
         log.close()
         report["attempts"] = sorted(f.name for f in attempts.glob("*.json"))
-        t_dead = time.time() + DEAD_WAIT
-        while sum(n["Alive"] for n in ray.nodes()) > 1 and time.time() < t_dead:
-            time.sleep(0.2)
-        report["alive_nodes_after"] = sum(n["Alive"] for n in ray.nodes())
+        _wait_until(lambda: alive() <= 1)
+        report["alive_nodes_after"] = alive()
         mark("training_sweep")
 
         # 4. a sweep interrupted (SIGINT, as Ctrl-C) after its first trial, then the same command again
@@ -181,9 +189,7 @@ def inside(out: Path) -> None:
         # a fresh node (port offset 2): a raylet restarted on the killed one's port has been seen to
         # die within seconds of `ray start`, run after run on one machine
         cluster.add_node(2)
-        t_alive = time.time() + DEAD_WAIT
-        while sum(n["Alive"] for n in ray.nodes()) < 2 and time.time() < t_alive:
-            time.sleep(0.2)
+        _wait_until(lambda: alive() >= 2)
         import threading
 
         def kill_soon():
@@ -196,10 +202,8 @@ def inside(out: Path) -> None:
         long = chart(ex, long=True)
         killer.join()
         np.savez(out / "chart_long_ray.npz", amp=long["amp"], lift=long["lift"])
-        t_dead = time.time() + DEAD_WAIT
-        while sum(n["Alive"] for n in ray.nodes()) > 1 and time.time() < t_dead:
-            time.sleep(0.2)
-        report["sim_kill"]["alive_after"] = sum(n["Alive"] for n in ray.nodes())
+        _wait_until(lambda: alive() <= 1)
+        report["sim_kill"]["alive_after"] = alive()
         mark("simulation_sweep_node_killed")
     finally:
         try:
@@ -326,10 +330,6 @@ def _stages_done(out: Path) -> str:
         return "no stage done (no report.json)"
 
 
-def _run_name(env_id: str, seed: int) -> str:
-    return f"ppo_{env_id.split('/')[-1]}_s{seed}"
-
-
 def _policy_bytes(run: Path) -> bytes:
     with zipfile.ZipFile(run / "model.zip") as z:
         return z.read("policy.pth")
@@ -341,6 +341,7 @@ def test_two_node_loopback_cluster(tmp_path):
     from trailer_gym.scale.cluster import namespaced
 
     from trailer_gym.scale.cluster import LOOPBACK_ENV
+    from trailer_gym.scale.sweep import trial_key, trial_specs
 
     # the serial references first: they compile the kernels into this process's numba cache, which the cluster's
     # workers share (the environment is inherited), so no worker compiles them itself: on a fresh 2-core machine,
@@ -349,10 +350,11 @@ def test_two_node_loopback_cluster(tmp_path):
     from trailer_gym.rl.training import main as train_main
 
     serial, long_serial = chart(), chart(long=True)
-    refs = {(env_id, seed): train_main(["--env", env_id, "--algo", "ppo", "--seed", str(seed), "--run-dir",
-                                        str(tmp_path / "serial" / _run_name(env_id, seed)), "--threads", "1",
-                                        "--no-progress-bar", *TINY])
-            for env_id in ENVS for seed in SEEDS}
+    specs = trial_specs(list(ENVS), ["ppo"], list(SEEDS))  # the tiny sweep's trials; its run folders are named by key
+    refs = {trial_key(s): train_main(["--env", s["env"], "--algo", "ppo", "--seed", str(s["seed"]), "--run-dir",
+                                      str(tmp_path / "serial" / trial_key(s)), "--threads", "1", "--no-progress-bar",
+                                      *TINY])
+            for s in specs}
     env = {**os.environ, **LOOPBACK_ENV, "PYTHONPATH": str(REPO)}
     t0 = time.time()
     try:  # ~270 s on 2 idle cores; CI's machine has been twice as slow
@@ -403,20 +405,18 @@ def test_two_node_loopback_cluster(tmp_path):
     assert new_attempts and not {a.rsplit(".", 2)[0] for a in new_attempts} & set(first), context
     # every run folder complete and equal to a serial train.py run with the same seed
     runs = tmp_path / "sweeps/tiny/runs"
-    for env_id in ENVS:
-        for seed in SEEDS:
-            run = runs / _run_name(env_id, seed)
-            for name in RUN_FILES:
-                assert (run / name).is_file(), (run, name)
-            assert list((run / "tb").rglob("events.out.tfevents.*"))
-            ref = refs[env_id, seed]
-            assert _policy_bytes(run) == _policy_bytes(ref), run.name
-            a, b = np.load(run / "evaluations.npz"), np.load(ref / "evaluations.npz")
-            assert a["results"].tobytes() == b["results"].tobytes() and a["timesteps"].tolist() == [1024, 2048]
-            if env_id == ENVS[0]:  # the interrupted and restored sweep trained the same runs
-                resumed = tmp_path / "sweeps/resume/runs" / run.name
-                assert all((resumed / name).is_file() for name in RUN_FILES), resumed
-                assert _policy_bytes(resumed) == _policy_bytes(ref), resumed
+    for spec in specs:
+        run, ref = runs / trial_key(spec), refs[trial_key(spec)]
+        for name in RUN_FILES:
+            assert (run / name).is_file(), (run, name)
+        assert list((run / "tb").rglob("events.out.tfevents.*"))
+        assert _policy_bytes(run) == _policy_bytes(ref), run.name
+        a, b = np.load(run / "evaluations.npz"), np.load(ref / "evaluations.npz")
+        assert a["results"].tobytes() == b["results"].tobytes() and a["timesteps"].tolist() == [1024, 2048]
+        if spec["env"] == ENVS[0]:  # the interrupted and restored sweep trained the same runs
+            resumed = tmp_path / "sweeps/resume/runs" / run.name
+            assert all((resumed / name).is_file() for name in RUN_FILES), resumed
+            assert _policy_bytes(resumed) == _policy_bytes(ref), resumed
     print(f"cluster test: {wall:.0f} s in the namespace; {report['times']}")
 
 
