@@ -12,7 +12,7 @@ pytest.importorskip("torch")
 from trailer_gym.rl import evaluation  # noqa: E402
 from trailer_gym.rl.baselines import make_baseline  # noqa: E402
 from trailer_gym.rl.report import collect  # noqa: E402
-from trailer_gym.rl.residual import ResidualAction, ResidualVecEnv, residual_settings  # noqa: E402
+from trailer_gym.rl.residual import FLAGS, ResidualAction, ResidualVecEnv, residual_settings  # noqa: E402
 from trailer_gym.rl.runs import RunError  # noqa: E402
 from trailer_gym.rl.sb3_vec_env import NativeVecEnv  # noqa: E402
 from trailer_gym.rl.training import train  # noqa: E402
@@ -86,6 +86,18 @@ def test_residual_settings_default_scale_and_absence():
     assert residual_settings({"residual": "sway_control", "residual_shield": True}).shield is True
     assert residual_settings({"residual": "sway_control", "residual_observe": True}).observe is True
     assert residual_settings({"residual": "brake", "residual_until_latch": True}).until_latch is True
+
+
+@pytest.mark.parametrize("key", FLAGS)
+def test_each_residual_flag_reaches_its_own_switch_and_no_other(key):
+    settings = residual_settings({"residual": "brake", key: True})
+    residual = ResidualVecEnv(NativeVecEnv(SPEED, 1), settings.base, settings.scale, SPEED,
+                              **settings.switches()).residual
+    seen = {"residual_shield": residual.shield, "residual_observe": residual.observe,
+            "residual_until_latch": residual.until_latch}
+    assert seen == {flag: flag == key for flag in FLAGS}
+    with pytest.raises(TypeError):  # keyword-only: two booleans cannot trade places unnoticed
+        ResidualAction(residual.base, 0.5, True)
 
 
 @pytest.mark.parametrize("env_id, base", [(SPEED, "sway_control"), ("trailer_gym/SuitcaseSpeed-v0", "dead_reckoning")])
@@ -278,7 +290,7 @@ def test_an_observing_residual_run_trains_and_evaluates_on_its_wider_observation
     raw = env.reset()
     model = SAC.load(str(run / "model.zip"), device="cpu")
     stats = VecNormalize.load(str(run / "vecnormalize.pkl"), ResidualVecEnv(
-        NativeVecEnv(SUITCASE_REAL, 2), "careful_until_rocked", 0.5, SUITCASE_REAL, True, True))
+        NativeVecEnv(SUITCASE_REAL, 2), "careful_until_rocked", 0.5, SUITCASE_REAL, shield=True, observe=True))
     base, base_state = make_baseline("careful_until_rocked", env, SUITCASE_REAL).predict(raw)
     seen = np.concatenate([raw, base, base_state[:, :1], np.zeros((2, 2))], axis=1)  # nothing walked, not rocked
     correction, _ = model.predict(stats.normalize_obs(seen.astype(np.float32)), deterministic=True)

@@ -97,8 +97,7 @@ class ModelController:
         self.check_id(env_id)  # before the baseline is bound: a wrong env is named as such
         if self.residual_settings is not None:
             s = self.residual_settings
-            self.residual = ResidualAction(make_baseline(s.base, env, env_id), s.scale, s.shield, s.observe,
-                                           s.until_latch)
+            self.residual = ResidualAction(make_baseline(s.base, env, env_id), s.scale, **s.switches())
         self.check_env(env, env_id)
 
     def check_id(self, env_id: str) -> None:

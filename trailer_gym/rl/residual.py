@@ -42,7 +42,7 @@ from trailer_gym.rl.baselines import BASELINE_NAMES, Baseline, find_task, is_bas
 
 DEFAULT_SCALE = 1.0
 MAX_SCALE = 2.0  # the action range's width: a larger correction only clips
-FLAGS = ("residual_shield", "residual_observe", "residual_until_latch")  # ResidualSettings' booleans, in order
+FLAGS = ("residual_shield", "residual_observe", "residual_until_latch")  # hyperparameters of ResidualSettings' booleans
 
 
 class ResidualSettings(NamedTuple):
@@ -51,6 +51,10 @@ class ResidualSettings(NamedTuple):
     shield: bool = False  # keep the baseline's braking
     observe: bool = False  # the agent also sees the baseline's action and memory
     until_latch: bool = False  # no correction once the baseline has latched
+
+    def switches(self) -> dict[str, bool]:
+        """The booleans by name, for ResidualAction's and ResidualVecEnv's keyword-only arguments."""
+        return {"shield": self.shield, "observe": self.observe, "until_latch": self.until_latch}
 
 
 def residual_settings(hp: dict[str, Any]) -> ResidualSettings | None:
@@ -76,7 +80,7 @@ def residual_settings(hp: dict[str, Any]) -> ResidualSettings | None:
     for key, value in flags.items():
         if not isinstance(value, bool):  # YAML's true/false; a string "false" would be truthy
             raise ValueError(f"hyperparameter {key}: must be true or false, got {value!r}")
-    return ResidualSettings(name, scale, *(flags[key] for key in FLAGS))
+    return ResidualSettings(name, scale, **{key.removeprefix("residual_"): value for key, value in flags.items()})
 
 
 def require_speed_task(task) -> None:
@@ -91,7 +95,7 @@ class ResidualAction:
     ``propose`` (the baseline's action, once per step: it updates the baseline's memory), then
     ``combine``; ``observation`` is what an agent with ``observe`` sees."""
 
-    def __init__(self, base: Baseline, scale: float, shield: bool = False, observe: bool = False,
+    def __init__(self, base: Baseline, scale: float, *, shield: bool = False, observe: bool = False,
                  until_latch: bool = False):
         if shield:
             require_speed_task(base.task)
@@ -149,9 +153,10 @@ class ResidualVecEnv(VecEnvWrapper):
     baseline reads the env's own observations. The baseline acts on each observation as it arrives,
     so that an agent with ``observe`` sees that action before it corrects it."""
 
-    def __init__(self, venv, base: str, scale: float, env_id: str, shield: bool = False, observe: bool = False,
+    def __init__(self, venv, base: str, scale: float, env_id: str, *, shield: bool = False, observe: bool = False,
                  until_latch: bool = False):
-        residual = ResidualAction(make_baseline(base, venv, env_id), scale, shield, observe, until_latch)
+        residual = ResidualAction(make_baseline(base, venv, env_id), scale, shield=shield, observe=observe,
+                                  until_latch=until_latch)
         super().__init__(venv, observation_space=residual.observation_space(venv.observation_space))
         self.residual = residual
         self._base = None  # the baseline's action on the latest observations

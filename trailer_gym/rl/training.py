@@ -206,8 +206,8 @@ def train(env_id: str | None = None, algo: str | None = None, timesteps: int | N
     gamma = float(kwargs.get("gamma", 0.99))
     eval_venv = make_vec(env_id, min(eval_episodes, 8), VALIDATION_SEED, vec, zoo["env_kwargs"])
     if residual is not None:  # below VecNormalize: the baseline reads the env's own observations
-        venv, eval_venv = (ResidualVecEnv(v, residual.base, residual.scale, env_id, residual.shield, residual.observe,
-                                          residual.until_latch) for v in (venv, eval_venv))
+        venv, eval_venv = (ResidualVecEnv(v, residual.base, residual.scale, env_id, **residual.switches())
+                           for v in (venv, eval_venv))
     cls = algo_class(algo)
     if resume:
         if stats_path is not None:
