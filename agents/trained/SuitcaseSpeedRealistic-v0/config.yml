@@ -1,6 +1,6 @@
 env_id: trailer_gym/SuitcaseSpeedRealistic-v0
 algo: tqc
-seed: 5
+seed: 9
 vec: native
 n_timesteps: 100000
 n_envs: 8
@@ -30,6 +30,7 @@ hyperparams:
   residual_scale: 0.5
   residual_shield: true
   residual_observe: true
+  residual_until_latch: true
 versions:
   trailer_gym: 0.1.0
   stable_baselines3: 2.9.2
