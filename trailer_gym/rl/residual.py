@@ -42,7 +42,6 @@ from trailer_gym.rl.baselines import BASELINE_NAMES, Baseline, find_task, is_bas
 
 DEFAULT_SCALE = 1.0
 MAX_SCALE = 2.0  # the action range's width: a larger correction only clips
-FLAGS = ("residual_shield", "residual_observe", "residual_until_latch")  # hyperparameters of ResidualSettings' booleans
 
 
 class ResidualSettings(NamedTuple):
@@ -54,7 +53,11 @@ class ResidualSettings(NamedTuple):
 
     def switches(self) -> dict[str, bool]:
         """The booleans by name, for ResidualAction's and ResidualVecEnv's keyword-only arguments."""
-        return {"shield": self.shield, "observe": self.observe, "until_latch": self.until_latch}
+        return {name: getattr(self, name) for name in SWITCHES}
+
+
+SWITCHES = ResidualSettings._fields[2:]  # its booleans, after base and scale
+FLAGS = tuple(f"residual_{name}" for name in SWITCHES)  # their hyperparameters
 
 
 def residual_settings(hp: dict[str, Any]) -> ResidualSettings | None:
