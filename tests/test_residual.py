@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 import yaml
@@ -9,10 +12,11 @@ import yaml
 pytest.importorskip("stable_baselines3")
 pytest.importorskip("torch")
 
-from trailer_gym.rl import evaluation  # noqa: E402
+from trailer_gym.rl import config, evaluation  # noqa: E402
 from trailer_gym.rl.baselines import make_baseline  # noqa: E402
 from trailer_gym.rl.report import collect  # noqa: E402
-from trailer_gym.rl.residual import FLAGS, ResidualAction, ResidualVecEnv, residual_settings  # noqa: E402
+from trailer_gym.rl.residual import ResidualAction, ResidualVecEnv  # noqa: E402
+from trailer_gym.rl.residual_hyperparams import FLAGS, residual_settings  # noqa: E402
 from trailer_gym.rl.runs import RunError  # noqa: E402
 from trailer_gym.rl.sb3_vec_env import NativeVecEnv  # noqa: E402
 from trailer_gym.rl.training import train  # noqa: E402
@@ -86,6 +90,20 @@ def test_residual_settings_default_scale_and_absence():
     assert residual_settings({"residual": "sway_control", "residual_shield": True}).shield is True
     assert residual_settings({"residual": "sway_control", "residual_observe": True}).observe is True
     assert residual_settings({"residual": "brake", "residual_until_latch": True}).until_latch is True
+
+
+def test_every_residual_hyperparameter_is_kept_from_the_algorithms_arguments():
+    hp = {"residual": "brake", "residual_scale": 0.5, **{flag: True for flag in FLAGS}, "gamma": 0.9}
+    zoo, kwargs = config.split_hyperparams(hp, action_dim=1)
+    assert set(kwargs) == {"gamma"}  # a residual key here would reach TQC(...) as an unknown argument
+    assert set(hp) - {"gamma"} <= set(zoo)
+
+
+def test_the_config_module_knows_the_residual_names_without_loading_stable_baselines3():
+    code = ("import sys, trailer_gym.rl.config; "
+            "bad = [m for m in ('torch', 'stable_baselines3', 'trailer_gym.rl.residual') if m in sys.modules]; "
+            "assert not bad, bad")
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
 
 
 @pytest.mark.parametrize("key", FLAGS)

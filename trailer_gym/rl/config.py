@@ -22,14 +22,13 @@ import yaml
 
 import trailer_gym  # noqa: F401  (registers the ids)
 from trailer_gym.rl.paths import HYPERPARAMS_DIR
+from trailer_gym.rl.residual_hyperparams import KEYS as RESIDUAL_KEYS
 
 DEFAULT_ENV = "trailer_gym/TrailerSpeed-v0"
 ALGOS = ("ppo", "sac", "td3", "recurrent_ppo", "tqc")  # sb3-contrib: RecurrentPPO (LSTM), TQC
 OFF_POLICY = ("sac", "td3", "tqc")  # the algorithms with a replay buffer
 RUN_DEFAULTS = {"seed": 0, "vec": "native", "eval_freq": 10_000, "eval_episodes": 8, "checkpoint_freq": 50_000}
-ZOO_KEYS = {"n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "noise_type", "noise_std",
-            "residual", "residual_scale", "residual_shield",
-            "residual_observe", "residual_until_latch"}  # residual*: trailer_gym.rl.residual (not rl-zoo3 keys)
+ZOO_KEYS = {"n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "noise_type", "noise_std", *RESIDUAL_KEYS}
 # rl-zoo3 keys this trainer does not apply: refused by name rather than silently dropped
 UNAPPLIED_ZOO_KEYS = {"frame_stack": "use algo recurrent_ppo for a policy with memory",
                       "env_wrapper": "wrap the env in its own registered id", "callback": "not supported",

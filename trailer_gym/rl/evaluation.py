@@ -29,7 +29,8 @@ from trailer_gym.envs.suitcase_task import OBSERVABLE_NAMES
 from trailer_gym.rl.config import ALGOS, DefaultsHelpFormatter, canonical_id, non_negative_int, parse_literal, positive_int
 from trailer_gym.rl.metrics import SUCCESS_DEFINITION, Rollout, episode_metrics, still_snaking, write_table
 from trailer_gym.rl.protocol import TEST_SEED
-from trailer_gym.rl.residual import ResidualAction, residual_settings
+from trailer_gym.rl.residual import ResidualAction
+from trailer_gym.rl.residual_hyperparams import residual_settings
 from trailer_gym.rl.runs import RunError, algo_class, find_vecnormalize, load_model, load_vecnormalize
 
 

@@ -40,6 +40,7 @@ from trailer_gym.rl.config import (ALGOS, DEFAULT_ENV, OFF_POLICY, RUN_DEFAULTS,
                                    positive_int, split_hyperparams)
 from trailer_gym.rl.paths import RUNS_DIR
 from trailer_gym.rl.protocol import VALIDATION_SEED
+from trailer_gym.rl.residual_hyperparams import residual_settings
 from trailer_gym.rl.runs import (RunError, algo_class, claim_run_dir, evaluation_summary, find_vecnormalize,
                                  is_latest_state, load_model, load_replay_buffer, load_vecnormalize, new_run_dir,
                                  replay_buffer_of, resume_model_path, resumed_config, save_state, versions)
@@ -126,7 +127,7 @@ def train(env_id: str | None = None, algo: str | None = None, timesteps: int | N
 
     from trailer_gym.rl.callbacks import (FixedSeedEvalCallback, RewardComponentsCallback, SaveVecNormalizeCallback,
                                           SigintFlag, StopOnSigint)
-    from trailer_gym.rl.residual import ResidualVecEnv, check_residual_env, residual_settings
+    from trailer_gym.rl.residual import ResidualVecEnv, check_residual_env
 
     torch.set_num_threads(max(1, threads))
     resumed, resumed_dir = {}, None
