@@ -38,6 +38,7 @@ from stable_baselines3.common.vec_env import VecEnvWrapper
 from trailer_gym.rl.baselines import Baseline, find_task, is_damper, make_baseline
 from trailer_gym.rl.residual_hyperparams import ResidualSettings
 
+
 def require_speed_task(task) -> None:
     """``residual_shield`` reads a negative action as braking: refuse a task whose action is not an acceleration."""
     if is_damper(task):
