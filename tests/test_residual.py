@@ -333,3 +333,42 @@ def test_an_observing_residual_run_trains_and_evaluates_on_its_wider_observation
     summary = collect(SUITCASE_REAL, f"res={run}", results=tmp_path / "results", seeds=[20000])
     knows = yaml.safe_load(summary.with_suffix(".config.yml").read_text())["knows"]
     assert "seeing its base's action and memory" in knows and "only until it latches" in knows
+
+
+def test_a_frame_stacked_residual_sees_in_evaluation_the_stack_it_trained_on(tmp_path):
+    """``frame_stack`` (rl-zoo3's key): SB3's VecFrameStack below VecNormalize in training; evaluate.py's
+    controller must feed the model the same stack, across episode ends (zeros before a first frame)."""
+    from stable_baselines3 import SAC
+    from stable_baselines3.common.vec_env import VecFrameStack, VecNormalize
+
+    hp = {"residual": "sway_control", "residual_scale": 0.5, "frame_stack": 3, "learning_starts": 64,
+          "batch_size": 32, "buffer_size": 1000, "gradient_steps": 1,
+          "normalize": "{'norm_obs': True, 'norm_reward': False}"}
+    run = train(SPEED, "sac", timesteps=256, n_envs=2, seed=1, hyperparams=hp, run_dir=tmp_path / "run",
+                progress_bar=False, eval_freq=128, eval_episodes=2)
+    model = SAC.load(str(run / "model.zip"), device="cpu")
+    n, episode = 2, 15
+    width = NativeVecEnv(SPEED, 1).observation_space.shape[0]
+    assert model.observation_space.shape == (3 * width,)
+    trained = ResidualVecEnv(NativeVecEnv(SPEED, n, max_episode_steps=episode), "sway_control", 0.5, SPEED)
+    chain = VecNormalize.load(str(run / "vecnormalize.pkl"), VecFrameStack(trained, 3))  # what the model saw
+    chain.training = False
+    env = NativeVecEnv(SPEED, n, max_episode_steps=episode)
+    ctl = evaluation.ModelController(run / "model.zip")
+    ctl.attach(env, SPEED)
+    chain.seed(20000)
+    env.seed(20000)
+    stacked, raw = chain.reset(), env.reset()
+    assert (chain.get_original_obs()[:, :2 * width] == 0).all()  # a new episode: zeros before its first frame
+    state, start, ends = None, np.ones(n, bool), 0
+    for _ in range(2 * episode + 5):
+        action, state = ctl.predict(raw, state=state, episode_start=start)
+        np.testing.assert_allclose(state.frames.stacked_obs, chain.get_original_obs(), rtol=1e-6, atol=1e-6)
+        correction, _ = model.predict(stacked, deterministic=True)
+        stacked, reward_c, done_c, _ = chain.step(correction)
+        raw, reward, done, _ = env.step(action)
+        np.testing.assert_allclose(reward, reward_c, rtol=1e-6, atol=1e-9)  # the same action, so the same step
+        np.testing.assert_array_equal(done, done_c)
+        start = done
+        ends += int(done.sum())
+    assert ends == 2 * n

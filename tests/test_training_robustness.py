@@ -214,11 +214,19 @@ def test_train_cli_refuses_non_positive_numbers(argv, message, capsys):
     assert exit_info.value.code == 2 and message in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("key, value", [("frame_stack", 4), ("env_wrapper", "gymnasium.wrappers.TimeLimit"),
+@pytest.mark.parametrize("key, value", [("env_wrapper", "gymnasium.wrappers.TimeLimit"),
                                         ("callback", "x.Y"), ("normalize_kwargs", {"clip_obs": 5.0})])
 def test_rl_zoo3_keys_the_trainer_does_not_apply_are_refused_before_a_run_folder(key, value, tmp_path):
     with pytest.raises(ValueError, match=rf"hyperparameter '{key}' is not applied"):
         training.train(SUITCASE, "ppo", timesteps=96, n_envs=2, hyperparams={**TINY_PPO, key: value},
+                       progress_bar=False, eval_freq=0, run_dir=tmp_path / "r")
+    assert not (tmp_path / "r").exists()
+
+
+@pytest.mark.parametrize("value", [0, -2, 2.5, "4", True, None])
+def test_a_frame_stack_that_is_not_a_positive_integer_is_refused_before_a_run_folder(value, tmp_path):
+    with pytest.raises(ValueError, match=r"hyperparameter frame_stack: must be an integer >= 1, got "):
+        training.train(SUITCASE, "ppo", timesteps=96, n_envs=2, hyperparams={**TINY_PPO, "frame_stack": value},
                        progress_bar=False, eval_freq=0, run_dir=tmp_path / "r")
     assert not (tmp_path / "r").exists()
 

@@ -4,7 +4,8 @@ the command line's value types.
 Hyperparameters come from ``agents/hyperparams/<algo>.yml`` (rl-baselines3-zoo format: one entry
 per env id with ``n_envs``, ``n_timesteps``, ``policy``, ``normalize`` and the algorithm's keyword
 arguments; ``policy_kwargs`` / ``normalize`` may be Python-literal strings, learning rates
-``lin_<x>`` linear schedules, ``noise_type`` / ``noise_std`` the TD3/SAC action noise). Every key
+``lin_<x>`` linear schedules, ``noise_type`` / ``noise_std`` the TD3/SAC action noise, ``frame_stack``
+the number of latest observations the policy sees side by side). Every key
 can be overridden from the command line (``--hyperparams key=value``, the value parsed as YAML).
 """
 
@@ -28,10 +29,10 @@ DEFAULT_ENV = "trailer_gym/TrailerSpeed-v0"
 ALGOS = ("ppo", "sac", "td3", "recurrent_ppo", "tqc")  # sb3-contrib: RecurrentPPO (LSTM), TQC
 OFF_POLICY = ("sac", "td3", "tqc")  # the algorithms with a replay buffer
 RUN_DEFAULTS = {"seed": 0, "vec": "native", "eval_freq": 10_000, "eval_episodes": 8, "checkpoint_freq": 50_000}
-ZOO_KEYS = {"n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "noise_type", "noise_std", *RESIDUAL_KEYS}
+ZOO_KEYS = {"n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "noise_type", "noise_std", "frame_stack",
+            *RESIDUAL_KEYS}
 # rl-zoo3 keys this trainer does not apply: refused by name rather than silently dropped
-UNAPPLIED_ZOO_KEYS = {"frame_stack": "use algo recurrent_ppo for a policy with memory",
-                      "env_wrapper": "wrap the env in its own registered id", "callback": "not supported",
+UNAPPLIED_ZOO_KEYS = {"env_wrapper": "wrap the env in its own registered id", "callback": "not supported",
                       "normalize_kwargs": "put the VecNormalize arguments in normalize itself"}
 
 
@@ -75,6 +76,14 @@ def check_applied(hp: dict[str, Any], where: str) -> None:
     for key, instead in UNAPPLIED_ZOO_KEYS.items():
         if key in hp:
             raise ValueError(f"{where}: hyperparameter {key!r} is not applied by trailer_gym's trainer ({instead})")
+
+
+def frame_stack(hp: dict[str, Any]) -> int:
+    """The number of observations the policy sees at once (rl-zoo3's ``frame_stack``; 1 without it)."""
+    n = hp.get("frame_stack", 1)
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:  # YAML's 4, not 4.0, "4" or true
+        raise ValueError(f"hyperparameter frame_stack: must be an integer >= 1, got {n!r}")
+    return n
 
 
 def parse_literal(value: Any) -> Any:

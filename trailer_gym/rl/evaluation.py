@@ -16,17 +16,19 @@ import argparse
 import inspect
 import sys
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numpy as np
 import yaml
+from stable_baselines3.common.vec_env.stacked_observations import StackedObservations
 
 import trailer_gym  # noqa: F401
 
 from trailer_gym.rl.baselines import BASELINE_NAMES, DEFAULT_BASELINES, KNOWS, is_baseline, is_damper, make_baseline
 from trailer_gym.envs.suitcase_task import OBSERVABLE_NAMES
-from trailer_gym.rl.config import ALGOS, DefaultsHelpFormatter, canonical_id, non_negative_int, parse_literal, positive_int
+from trailer_gym.rl.config import (ALGOS, DefaultsHelpFormatter, canonical_id, frame_stack, non_negative_int, parse_literal,
+                                   positive_int)
 from trailer_gym.rl.metrics import SUCCESS_DEFINITION, Rollout, episode_metrics, still_snaking, write_table
 from trailer_gym.rl.protocol import TEST_SEED
 from trailer_gym.rl.residual import ResidualAction
@@ -43,6 +45,14 @@ def default_obs_mode(env_id: str) -> str | None:
     creator = load_env_creator(gym.spec(canonical_id(env_id)).entry_point)
     param = inspect.signature(creator).parameters.get("obs_mode")
     return None if param is None else param.default
+
+
+class ControllerState(NamedTuple):
+    """What a ModelController carries from one step to the next (each None where the model has none)."""
+
+    model: Any  # the policy's own (RecurrentPPO's LSTM state)
+    base: np.ndarray | None  # the residual's baseline's memory
+    frames: StackedObservations | None  # the latest ``frame_stack`` observations, as VecFrameStack keeps them
 
 
 class ModelController:
@@ -92,6 +102,7 @@ class ModelController:
         self.name = name or (run.name if path.name in ("best_model.zip", "model.zip") else path.stem)
         self.residual_settings = residual_settings(self.config.get("hyperparams") or {})
         self.residual = None  # bound to an env's task by attach()
+        self.n_stack = frame_stack(self.config.get("hyperparams") or {})
 
     def attach(self, env, env_id: str) -> None:
         """Check ``env`` (``check_env``) and bind a residual agent's baseline to its task."""
@@ -120,7 +131,7 @@ class ModelController:
         mode = getattr(config, "obs_mode", None)
         odometer, expected_odometer = getattr(config, "observe_distance", False), env_kwargs.get("observe_distance", False)
         space = getattr(env, "single_observation_space", None) or env.observation_space
-        model_shape = tuple(self.model.observation_space.shape)
+        model_shape = (self.model.observation_space.shape[0] // self.n_stack,)  # one frame
         if self.residual is not None and self.residual.extra:  # residual_observe: the base's entries follow the env's
             model_shape = (model_shape[0] - self.residual.extra,)
         if (expected_mode is not None and mode is not None and expected_mode != mode) or \
@@ -132,22 +143,39 @@ class ModelController:
                            f"{mode!r}, observe_distance {odometer} (shape {tuple(space.shape)}): evaluate it with "
                            f"--env-kwargs '{{{hint}}}'")
 
-    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
+    def predict(self, obs, state: ControllerState | None = None, episode_start=None, deterministic: bool = True):
         """The model's action; a residual agent's (config ``residual``): its baseline's plus the
-        correction, with state (the model's, the baseline's)."""
-        raw = np.asarray(obs, dtype=np.float32)
-        if self.residual_settings is None:
-            return self.model.predict(self.normalize(raw), state=state, episode_start=episode_start,
-                                      deterministic=deterministic)
-        if self.residual is None:
+        correction. The model sees what it saw in training: the observation (a residual's with the
+        baseline's entries appended), its latest ``frame_stack`` stacked (a new episode's with zeros
+        before its first), normalised."""
+        if self.residual_settings is not None and self.residual is None:
             raise RunError(f"model {self.name} corrects baseline {self.residual_settings.base!r}: attach(env, env_id) "
                            "binds that baseline to an env first")
-        model_state, base_state = state if state is not None else (None, None)
-        base, base_state = self.residual.propose(raw, base_state, episode_start)
-        seen = self.normalize(self.residual.observation(raw, base, base_state))
-        correction, model_state = self.model.predict(seen, state=model_state, episode_start=episode_start,
-                                                     deterministic=deterministic)
-        return self.residual.combine(base, correction, base_state), (model_state, base_state)
+        seen = np.asarray(obs, dtype=np.float32)
+        model_state, base_state, frames = state if state is not None else ControllerState(None, None, None)
+        if self.residual is not None:
+            base, base_state = self.residual.propose(seen, base_state, episode_start)
+            seen = self.residual.observation(seen, base, base_state)
+        if self.n_stack > 1:
+            seen, frames = self.stack(seen, frames, episode_start)
+        action, model_state = self.model.predict(self.normalize(seen), state=model_state, episode_start=episode_start,
+                                                 deterministic=deterministic)
+        if self.residual is not None:
+            action = self.residual.combine(base, action, base_state)
+        return action, ControllerState(model_state, base_state, frames)
+
+    def stack(self, seen: np.ndarray, frames: StackedObservations | None, episode_start) -> tuple:
+        """``seen`` appended to ``frames`` (SB3's VecFrameStack buffer), or a new stack for a new batch."""
+        batch = seen.reshape(-1, seen.shape[-1])
+        if frames is None:
+            space = gym.spaces.Box(-np.inf, np.inf, batch.shape[1:], np.float32)
+            frames = StackedObservations(len(batch), self.n_stack, space)
+            stacked = frames.reset(batch)
+        else:
+            starts = np.zeros(len(batch), bool) if episode_start is None else np.asarray(episode_start, bool)
+            # a finished episode's last observation is not needed here (update warns without one)
+            stacked, _ = frames.update(batch, starts, [{"terminal_observation": frame} for frame in batch])
+        return stacked.reshape(seen.shape[:-1] + (stacked.shape[-1],)).copy(), frames
 
     def normalize(self, obs: np.ndarray) -> np.ndarray:
         return self.obs_rms.normalize_obs(obs).astype(np.float32) if self.obs_rms is not None else obs

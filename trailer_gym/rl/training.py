@@ -36,7 +36,7 @@ import yaml
 
 import trailer_gym  # noqa: F401  (registers the ids)
 from trailer_gym.rl.config import (ALGOS, DEFAULT_ENV, OFF_POLICY, RUN_DEFAULTS, DefaultsHelpFormatter, canonical_id,
-                                   check_applied, load_hyperparams, non_negative_int, parse_literal, parse_overrides,
+                                   check_applied, frame_stack, load_hyperparams, non_negative_int, parse_literal, parse_overrides,
                                    positive_int, split_hyperparams)
 from trailer_gym.rl.paths import RUNS_DIR
 from trailer_gym.rl.protocol import VALIDATION_SEED
@@ -100,6 +100,14 @@ def wrap_normalize(venv, normalize: dict, gamma: float, training: bool = True):
     return VecNormalize(venv, gamma=gamma, **normalize)
 
 
+def stack_frames(venv, n_stack: int):
+    """VecFrameStack over ``venv``, below VecNormalize: SB3's off-policy algorithms store VecNormalize's
+    unnormalised observations, which above it would be one frame wide (SB3 issue #693)."""
+    from stable_baselines3.common.vec_env import VecFrameStack
+
+    return VecFrameStack(venv, n_stack) if n_stack > 1 else venv
+
+
 # ---------------------------------------------------------------------------------------- run
 def train(env_id: str | None = None, algo: str | None = None, timesteps: int | None = None,
           n_envs: int | None = None, seed: int | None = None, vec: str | None = None,
@@ -154,6 +162,7 @@ def train(env_id: str | None = None, algo: str | None = None, timesteps: int | N
         hp = load_hyperparams(algo, env_id, hyperparams, conf_file)
     check_applied(hp, f"{algo} hyperparameters of {env_id}")
     residual = residual_settings(hp)  # checked before a run folder is made
+    n_stack = frame_stack(hp)
     if residual is not None and not (vec == "native" and is_native(env_id)):
         raise ValueError(f"hyperparameter residual={residual.base!r} needs the native vector env (--vec native), "
                          f"got --vec {vec}")
@@ -211,6 +220,7 @@ def train(env_id: str | None = None, algo: str | None = None, timesteps: int | N
                            for v in (venv, eval_venv))
     cls = algo_class(algo)
     if resume:
+        venv = stack_frames(venv, n_stack)
         if stats_path is not None:
             venv = load_vecnormalize(stats_path, venv)
             venv.training = True
@@ -220,11 +230,11 @@ def train(env_id: str | None = None, algo: str | None = None, timesteps: int | N
             load_replay_buffer(model, buffer_path)
         remaining = max(0, hp["n_timesteps"] - model.num_timesteps)
     else:
-        venv = wrap_normalize(venv, zoo["normalize"], gamma)
+        venv = wrap_normalize(stack_frames(venv, n_stack), zoo["normalize"], gamma)
         model = cls(zoo.get("policy", "MlpPolicy"), venv, seed=seed, tensorboard_log=str(run / "tb"), verbose=verbose,
                     **kwargs)
         remaining = hp["n_timesteps"]
-    eval_venv = wrap_normalize(eval_venv, zoo["normalize"], gamma, training=False)
+    eval_venv = wrap_normalize(stack_frames(eval_venv, n_stack), zoo["normalize"], gamma, training=False)
 
     n = hp["n_envs"]
     cbs = [RewardComponentsCallback(),
