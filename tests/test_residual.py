@@ -372,3 +372,6 @@ def test_a_frame_stacked_residual_sees_in_evaluation_the_stack_it_trained_on(tmp
         start = done
         ends += int(done.sum())
     assert ends == 2 * n
+    summary = collect(SPEED, f"stacked={run}", results=tmp_path / "results", seeds=[20000])
+    knows = yaml.safe_load(summary.with_suffix(".config.yml").read_text())["knows"]
+    assert knows.endswith("seeing its latest 3 observations side by side (frame_stack)")

@@ -27,8 +27,8 @@ import trailer_gym  # noqa: F401
 
 from trailer_gym.rl.baselines import BASELINE_NAMES, DEFAULT_BASELINES, KNOWS, is_baseline, is_damper, make_baseline
 from trailer_gym.envs.suitcase_task import OBSERVABLE_NAMES
-from trailer_gym.rl.config import (ALGOS, DefaultsHelpFormatter, canonical_id, frame_stack, non_negative_int, parse_literal,
-                                   positive_int)
+from trailer_gym.rl.config import (ALGOS, DefaultsHelpFormatter, canonical_id, frame_stack, non_negative_int,
+                                   parse_literal, positive_int)
 from trailer_gym.rl.metrics import SUCCESS_DEFINITION, Rollout, episode_metrics, still_snaking, write_table
 from trailer_gym.rl.protocol import TEST_SEED
 from trailer_gym.rl.residual import ResidualAction

@@ -104,6 +104,8 @@ def collect(env_id: str, spec: str, results: str | Path = "agents/results", run_
                                + (", never braking less than its base (residual_shield)" if s.shield else "")
                                + (", correcting it only until it latches (residual_until_latch)"
                                   if s.until_latch else ""))
+        if ctl.n_stack > 1:
+            config["knows"] += f", seeing its latest {ctl.n_stack} observations side by side (frame_stack)"
         config["model"] = str(target)
         config["trained_config"] = getattr(ctl, "config", {}) or {}
     return write_run(results, env_id, name, run_seed, seeds, ro.returns, ro.failed, ro.causes, m, config)

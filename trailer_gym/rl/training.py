@@ -36,8 +36,8 @@ import yaml
 
 import trailer_gym  # noqa: F401  (registers the ids)
 from trailer_gym.rl.config import (ALGOS, DEFAULT_ENV, OFF_POLICY, RUN_DEFAULTS, DefaultsHelpFormatter, canonical_id,
-                                   check_applied, frame_stack, load_hyperparams, non_negative_int, parse_literal, parse_overrides,
-                                   positive_int, split_hyperparams)
+                                   check_applied, frame_stack, load_hyperparams, non_negative_int, parse_literal,
+                                   parse_overrides, positive_int, split_hyperparams)
 from trailer_gym.rl.paths import RUNS_DIR
 from trailer_gym.rl.protocol import VALIDATION_SEED
 from trailer_gym.rl.residual_hyperparams import residual_settings
