@@ -223,6 +223,25 @@ def test_rl_zoo3_keys_the_trainer_does_not_apply_are_refused_before_a_run_folder
     assert not (tmp_path / "r").exists()
 
 
+def test_a_frame_stacked_sac_run_normalises_and_stores_the_stack_and_resumes_with_it(tmp_path):
+    """Stacked below VecNormalize: the statistics and the replay buffer are the stack's width (above it,
+    SB3's off-policy algorithms fail on one-frame observations), and a resume rebuilds the stack."""
+    import gymnasium as gym
+    from stable_baselines3 import SAC
+
+    hp = {"learning_starts": 32, "batch_size": 16, "train_freq": 1, "gradient_steps": 1, "buffer_size": 1000,
+          "policy_kwargs": "dict(net_arch=[16])", "normalize": "{'norm_obs': True, 'norm_reward': False}",
+          "frame_stack": 2}
+    first = training.train(SUITCASE, "sac", timesteps=64, n_envs=2, hyperparams=hp, run_dir=tmp_path / "run",
+                           progress_bar=False, eval_freq=0)
+    run = training.train(resume=first, timesteps=128, progress_bar=False)
+    width = gym.make(SUITCASE).observation_space.shape[0]
+    model = SAC.load(str(run / "model.zip"), device="cpu")
+    model.load_replay_buffer(str(run / "replay_buffer.pkl"))
+    assert model.num_timesteps == 128 and model.replay_buffer.observations.shape[-1] == 2 * width
+    assert runs.load_vecnormalize(run / "vecnormalize.pkl").obs_rms.mean.shape == (2 * width,)
+
+
 @pytest.mark.parametrize("value", [0, -2, 2.5, "4", True, None])
 def test_a_frame_stack_that_is_not_a_positive_integer_is_refused_before_a_run_folder(value, tmp_path):
     with pytest.raises(ValueError, match=r"hyperparameter frame_stack: must be an integer >= 1, got "):
