@@ -100,9 +100,10 @@ class ModelController:
             self.vecnorm = load_vecnormalize(stats_path)
             self.obs_rms = self.vecnorm if self.vecnorm.norm_obs else None
         self.name = name or (run.name if path.name in ("best_model.zip", "model.zip") else path.stem)
-        self.residual_settings = residual_settings(self.config.get("hyperparams") or {})
+        hp = self.config.get("hyperparams") or {}
+        self.residual_settings = residual_settings(hp)
         self.residual = None  # bound to an env's task by attach()
-        self.n_stack = frame_stack(self.config.get("hyperparams") or {})
+        self.n_stack = frame_stack(hp)
 
     def attach(self, env, env_id: str) -> None:
         """Check ``env`` (``check_env``) and bind a residual agent's baseline to its task."""

@@ -218,9 +218,9 @@ def train(env_id: str | None = None, algo: str | None = None, timesteps: int | N
     if residual is not None:  # below VecNormalize: the baseline reads the env's own observations
         venv, eval_venv = (ResidualVecEnv(v, residual.base, residual.scale, env_id, **residual.switches())
                            for v in (venv, eval_venv))
+    venv, eval_venv = stack_frames(venv, n_stack), stack_frames(eval_venv, n_stack)  # below VecNormalize too
     cls = algo_class(algo)
     if resume:
-        venv = stack_frames(venv, n_stack)
         if stats_path is not None:
             venv = load_vecnormalize(stats_path, venv)
             venv.training = True
@@ -230,11 +230,11 @@ def train(env_id: str | None = None, algo: str | None = None, timesteps: int | N
             load_replay_buffer(model, buffer_path)
         remaining = max(0, hp["n_timesteps"] - model.num_timesteps)
     else:
-        venv = wrap_normalize(stack_frames(venv, n_stack), zoo["normalize"], gamma)
+        venv = wrap_normalize(venv, zoo["normalize"], gamma)
         model = cls(zoo.get("policy", "MlpPolicy"), venv, seed=seed, tensorboard_log=str(run / "tb"), verbose=verbose,
                     **kwargs)
         remaining = hp["n_timesteps"]
-    eval_venv = wrap_normalize(stack_frames(eval_venv, n_stack), zoo["normalize"], gamma, training=False)
+    eval_venv = wrap_normalize(eval_venv, zoo["normalize"], gamma, training=False)
 
     n = hp["n_envs"]
     cbs = [RewardComponentsCallback(),
