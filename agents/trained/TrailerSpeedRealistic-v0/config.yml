@@ -1,6 +1,6 @@
 env_id: trailer_gym/TrailerSpeedRealistic-v0
 algo: sac
-seed: 9
+seed: 6
 vec: native
 n_timesteps: 100000
 n_envs: 8
@@ -26,6 +26,7 @@ hyperparams:
   policy_kwargs: dict(log_std_init=-1.0, net_arch=[256, 256])
   residual: sway_control
   residual_scale: 0.5
+  frame_stack: 8
 versions:
   trailer_gym: 0.1.0
   stable_baselines3: 2.9.2
