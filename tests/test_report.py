@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+import yaml
 
 pytest.importorskip("rliable")
 
@@ -182,3 +183,35 @@ def test_envs_reported_in_worker_processes_give_the_same_report(tmp_path):
         assert (tmp_path / "one" / f"{env}.csv").read_text() == (tmp_path / "two" / f"{env}.csv").read_text()
     with pytest.raises(SystemExit):
         report.main(args + ["--out", str(tmp_path / "three"), "--workers", "0"])
+
+
+def test_the_headline_names_each_committed_agent_and_whether_it_meets_the_goal(tmp_path):
+    res, trained = tmp_path / "res", tmp_path / "trained"
+    rng = np.random.default_rng(6)
+    config = {"env_id": "trailer_gym/TrailerSpeed-v0", "algo": "ppo", "n_timesteps": 1000, "hyperparams": {"a": 1}}
+    for env, gain in (("TrailerSpeed-v0", 50.0), ("TrailerHitchDamper-v0", -1.0)):
+        base = rng.normal(-3.0 if gain < 0 else 100.0, 0.1, N)
+        for s in range(3):
+            report.write_run(res, env, "ppo", s, SEEDS, base + gain + rng.normal(0, 0.01, N), np.zeros(N, bool),
+                             [""] * N, {m: np.zeros(N) for m in report.METRICS},
+                             {"kind": "agent", "trained_config": {**config, "env_id": env, "seed": s}})
+        _write(res, env, "rule", 0, base)
+        (trained / env).mkdir(parents=True)
+        (trained / env / "config.yml").write_text(yaml.safe_dump({**config, "env_id": env, "seed": 2}))
+    _write(res, "TrailerHitchDamper-v0", "lqr_oracle", 0, np.full(N, -2.0), kind="oracle")
+    (trained / "SuitcaseSpeed-v0").mkdir()  # a committed agent whose runs were never collected: no row
+    (trained / "SuitcaseSpeed-v0" / "config.yml").write_text(yaml.safe_dump({**config, "seed": 0}))
+    _write(res, "SuitcaseSpeed-v0", "rule", 0, np.full(N, 1.0))
+    readme = tmp_path / "README.md"
+    readme.write_text(f"{report.README_BEGIN}\n{report.README_END}\n")
+    text = report.main(["--results", str(res), "--out", str(tmp_path / "out"), "--reps", "50", "--poi-reps", "10",
+                        "--trained", str(trained), "--readme", str(readme)])
+    top = text.split("### ")[1]
+    assert top.startswith("The committed agents against the goal")
+    assert "| TrailerSpeed-v0 | ppo (2) | 3 |" in top and "| 1.00 [1.00, 1.00] over rule | 0 % / 0 % (rule) |  | met |" in top
+    assert "| TrailerHitchDamper-v0 | ppo (2) | 3 |" in top and "over rule | 0 % / 0 % (rule) | 2.00x lqr_oracle's penalty | not met |" in top
+    assert "SuitcaseSpeed-v0" not in top and "met on 1 of these 2 ids" in top
+    assert readme.read_text().index("against the goal") < readme.read_text().index("### SuitcaseSpeed-v0")
+    # another seed or configuration is not the committed agent
+    (trained / "TrailerSpeed-v0" / "config.yml").write_text(yaml.safe_dump({**config, "seed": 7}))
+    assert report.committed_label(report.load_results(res)["TrailerSpeed-v0"], trained / "TrailerSpeed-v0") is None

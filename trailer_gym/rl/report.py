@@ -16,7 +16,9 @@ baseline that observes no more than it (``observes_at_least``: a baseline collec
 such as ``observe_distance`` faces only agents tested with them too)
 (``rliable.metrics.probability_of_improvement``, computed by the vectorised twin
 ``probability_of_improvement`` below; interval by rliable's independent stratified bootstrap);
-figures: the IQM intervals and the return performance profiles (``library.create_performance_profile``,
+a headline table first, of the committed agent per env (``agents/trained/<id>``, found among the
+collected runs by its configuration and seed) against the goal; figures: the IQM intervals and the
+return performance profiles (``library.create_performance_profile``,
 ``plot_utils``).
 
 rliable's axes: rows are runs (training seeds; a deterministic baseline is a single run), columns
@@ -282,18 +284,22 @@ def report_env(env: str, controllers: dict[str, list[dict]], out: Path, reps: in
         lines += ["", "| agent | over baseline | P(agent > baseline) [95 % CI] |", "|---|---|---|"]
         for (a, b), (p, lo, hi) in poi.items():
             lines.append(f"| {a} | {b} | {p:.3f} [{lo:.3f}, {hi:.3f}] |")
+    verdicts = {}
     for a in agents:
         fair = fair_for[a]
         if fair:
             worst = min(fair, key=lambda b: poi[(a, b)][0])
             safest = min(fair, key=lambda b: rows[b]["failure_rate"])
             won = poi[(a, worst)][0] >= GOAL_POI and rows[a]["failure_rate"] <= rows[safest]["failure_rate"]
+            verdicts[a] = {"worst": worst, "poi": poi[(a, worst)], "safest": safest, "met": won, "oracle_ratio": None}
             lines += ["", f"**{a}: {'beats' if won else 'does not beat'} every baseline** (goal: P(improvement) >= "
                           f"{GOAL_POI} over each, failure rate no higher than the safest's): lowest P = "
                           f"{poi[(a, worst)][0]:.3f} (over {worst}); failures {100 * rows[a]['failure_rate']:.3g} % "
                           f"against {100 * rows[safest]['failure_rate']:.3g} % ({safest})."]
         for o in (n for n in controllers if kinds[n] == "oracle"):
             if rows[o]["iqm"] < 0 and rows[a]["iqm"] < 0:  # penalties only (the damper): how many times the oracle's
+                if a in verdicts:
+                    verdicts[a]["oracle_ratio"] = (o, rows[a]["iqm"] / rows[o]["iqm"])
                 lines.append(f"Gap to the oracle {o}: {a}'s IQM penalty is {rows[a]['iqm'] / rows[o]['iqm']:.2f} "
                              f"times {o}'s ({_fmt(rows[a]['iqm'])} against {_fmt(rows[o]['iqm'])}).")
     lines += ["", "IQM over runs x episodes with rliable's stratified bootstrap (runs within episodes, and "
@@ -339,15 +345,61 @@ def report_env(env: str, controllers: dict[str, list[dict]], out: Path, reps: in
     ax.legend([Line2D([0], [0], color=colors[n]) for n in names], names, fontsize=7)
     fig.savefig(out / f"{env}_profile.png", dpi=110, bbox_inches="tight")
     plt.close(fig)
-    return {"rows": rows, "poi": poi, "text": text}
+    return {"rows": rows, "poi": poi, "verdicts": verdicts, "text": text}
+
+
+def committed_label(controllers: dict[str, list[dict]], trained: str | Path) -> tuple[str, int] | None:
+    """(results label, run seed) of the committed agent in folder ``trained`` (``agents/trained/<id>``): the
+    agent whose collected runs include one trained with the committed config.yml's configuration and seed
+    (``selection.configuration``); None when it has no config.yml or no collected run matches."""
+    from trailer_gym.rl.selection import configuration
+
+    path = Path(trained) / "config.yml"
+    if not path.is_file():
+        return None
+    config = yaml.safe_load(path.read_text()) or {}
+    key = (configuration(config), config.get("seed"))
+    for label, runs in controllers.items():
+        for run in runs:
+            trained_config = run["config"].get("trained_config")
+            if trained_config and (configuration(trained_config), trained_config.get("seed")) == key:
+                return label, int(run["config"].get("run_seed", trained_config.get("seed")))
+    return None
+
+
+def headline(reports: dict[str, dict], committed: dict[str, tuple[str, int]]) -> str:
+    """One row per env with a committed agent: its configuration's numbers against the goal."""
+    lines = ["### The committed agents against the goal", "",
+             f"Goal: P(improvement) >= {GOAL_POI} over every fair baseline, and a failure rate no higher than the "
+             "safest fair baseline's. Each row pools every collected run of the committed agent's configuration "
+             "(its training seeds; the committed model is the one of them chosen on the validation block, "
+             "`agents/trained/<id>/selection.md`); the tables below give every controller.", "",
+             "| env | committed agent (its seed) | runs | IQM return [95 % CI] | lowest P(improvement) [95 % CI] "
+             "| failures: agent / safest baseline | gap to the oracle | goal |", "|---|---|---|---|---|---|---|---|"]
+    met = shown = 0
+    for env, (label, seed) in committed.items():
+        r, v = reports[env]["rows"][label], reports[env]["verdicts"].get(label)
+        if v is None:
+            continue
+        safest = reports[env]["rows"][v["safest"]]
+        p, lo, hi = v["poi"]
+        gap = "" if v["oracle_ratio"] is None else f"{v['oracle_ratio'][1]:.2f}x {v['oracle_ratio'][0]}'s penalty"
+        met, shown = met + v["met"], shown + 1
+        lines.append(f"| {env} | {label} ({seed}) | {r['runs']} | {_fmt(r['iqm'])} [{_fmt(r['iqm_low'])}, "
+                     f"{_fmt(r['iqm_high'])}] | {p:.2f} [{lo:.2f}, {hi:.2f}] over {v['worst']} | "
+                     f"{100 * r['failure_rate']:.3g} % / {100 * safest['failure_rate']:.3g} % ({v['safest']}) | "
+                     f"{gap} | {'met' if v['met'] else 'not met'} |")
+    return "\n".join(lines + ["", f"The goal is met on {met} of these {shown} ids."]) + "\n"
 
 
 def report(results: str | Path = "agents/results", out: str | Path = "docs/results", reps: int = 2_000,
-           poi_reps: int = 200, readme: str | Path | None = None, workers: int = 1) -> str:
+           poi_reps: int = 200, readme: str | Path | None = None, workers: int = 1,
+           trained: str | Path | None = None) -> str:
     """Aggregate every env under ``results``; writes ``<out>/<env>.md/.csv/_iqm.png/_profile.png``,
     ``<out>/README.md`` (all envs) and, given ``readme``, that file's results block; returns the markdown.
-    ``workers`` > 1 reports that many envs at a time in worker processes (each env's bootstraps have
-    their own fixed seeds, so the output does not depend on it)."""
+    Given ``trained`` (``agents/trained``), a headline table of the committed agents (``committed_label``)
+    comes first. ``workers`` > 1 reports that many envs at a time in worker processes (each env's
+    bootstraps have their own fixed seeds, so the output does not depend on it)."""
     for label, value, low in (("reps", reps, 10), ("poi_reps", poi_reps, 10), ("workers", workers, 1)):
         if not (isinstance(value, int) and value >= low):
             raise ValueError(f"{label} must be an integer >= {low}, got {value!r}")
@@ -360,16 +412,19 @@ def report(results: str | Path = "agents/results", out: str | Path = "docs/resul
         with ProcessPoolExecutor(max_workers=workers) as pool:
             reports = list(pool.map(report_env, *zip(*jobs)))
     texts = {env: rep["text"] for env, rep in zip(per_env, reports)}
-    text = "\n".join(texts.values())
+    committed = {} if trained is None else {
+        env: found for env in per_env if (found := committed_label(per_env[env], Path(trained) / env))}
+    top = headline(dict(zip(per_env, reports)), committed) if committed else ""
+    text = "\n".join(([top] if top else []) + list(texts.values()))
     (out / "README.md").write_text("# Benchmark results (python -m trailer_gym.rl.report)\n\n" + text)
     if readme is not None:
-        update_readme(readme, texts, out)
+        update_readme(readme, texts, out, top)
     return text
 
 
-def update_readme(readme: str | Path, texts: dict[str, str], out: str | Path) -> None:
-    """Replace the results block of ``readme`` (between README_BEGIN and README_END) by each env's
-    table and figures (figure paths relative to the README)."""
+def update_readme(readme: str | Path, texts: dict[str, str], out: str | Path, top: str = "") -> None:
+    """Replace the results block of ``readme`` (between README_BEGIN and README_END) by ``top`` and each
+    env's table and figures (figure paths relative to the README)."""
     readme = Path(readme)
     old = readme.read_text()
     if README_BEGIN not in old or README_END not in old:
@@ -379,6 +434,7 @@ def update_readme(readme: str | Path, texts: dict[str, str], out: str | Path) ->
         figures = figures.relative_to(readme.resolve().parent)
     blocks = [f"{text.rstrip()}\n\n![IQM intervals, {env}]({figures / (env + '_iqm.png')}) "
               f"![performance profiles, {env}]({figures / (env + '_profile.png')})\n" for env, text in texts.items()]
+    blocks = ([top] if top else []) + blocks
     head, rest = old.split(README_BEGIN, 1)
     readme.write_text(head + README_BEGIN + "\n\n" + "\n".join(blocks) + "\n" + README_END + rest.split(README_END, 1)[1])
 
@@ -392,6 +448,8 @@ def main(argv: list[str] | None = None) -> str:
     p.add_argument("--poi-reps", type=int, default=200,
                    help="bootstrap resamples of each probability of improvement (>= 10; ~40 ms each on 100 episodes)")
     p.add_argument("--workers", type=int, default=1, help="envs reported at a time, in worker processes (>= 1)")
+    p.add_argument("--trained", default="agents/trained",
+                   help="folder of the committed agents (<id>/config.yml), for the headline table")
     p.add_argument("--readme", default=None,
                    help="also rewrite this README's results block (between its results:begin/end markers)")
     p.add_argument("--collect", action="store_true", help="evaluate --model on the test block and write summaries")
@@ -416,7 +474,7 @@ def main(argv: list[str] | None = None) -> str:
         print(text)
         return text
     try:
-        text = report(args.results, args.out, args.reps, args.poi_reps, args.readme, args.workers)
+        text = report(args.results, args.out, args.reps, args.poi_reps, args.readme, args.workers, args.trained)
     except (FileNotFoundError, ValueError) as exc:
         p.exit(2, f"python -m trailer_gym.rl.report: error: {exc}\n")
     print(text)
