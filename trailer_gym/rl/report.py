@@ -298,9 +298,10 @@ def report_env(env: str, controllers: dict[str, list[dict]], out: Path, reps: in
                           f"against {100 * rows[safest]['failure_rate']:.3g} % ({safest})."]
         for o in (n for n in controllers if kinds[n] == "oracle"):
             if rows[o]["iqm"] < 0 and rows[a]["iqm"] < 0:  # penalties only (the damper): how many times the oracle's
+                ratio = rows[a]["iqm"] / rows[o]["iqm"]
                 if a in verdicts:
-                    verdicts[a]["oracle_ratio"] = (o, rows[a]["iqm"] / rows[o]["iqm"])
-                lines.append(f"Gap to the oracle {o}: {a}'s IQM penalty is {rows[a]['iqm'] / rows[o]['iqm']:.2f} "
+                    verdicts[a]["oracle_ratio"] = (o, ratio)
+                lines.append(f"Gap to the oracle {o}: {a}'s IQM penalty is {ratio:.2f} "
                              f"times {o}'s ({_fmt(rows[a]['iqm'])} against {_fmt(rows[o]['iqm'])}).")
     lines += ["", "IQM over runs x episodes with rliable's stratified bootstrap (runs within episodes, and "
               "episodes); failure rate pooled over runs x episodes with the Wilson score interval; "
@@ -363,7 +364,7 @@ def committed_label(controllers: dict[str, list[dict]], trained: str | Path) -> 
         for run in runs:
             trained_config = run["config"].get("trained_config")
             if trained_config and (configuration(trained_config), trained_config.get("seed")) == key:
-                return label, int(run["config"].get("run_seed", trained_config.get("seed")))
+                return label, int(run["config"]["run_seed"])  # write_run always records it
     return None
 
 
