@@ -223,6 +223,11 @@ def test_a_residual_run_trains_and_evaluates_as_baseline_plus_its_correction(tmp
     written = yaml.safe_load(summary.with_suffix(".config.yml").read_text())
     assert written["kind"] == "agent" and "what its base on_off knows (observation u, u_d" in written["knows"]
     assert written["trained_config"]["hyperparams"]["residual"] == "on_off"
+    # the summary keeps the run's validation score, so selection can rank the run once its folder is gone
+    from trailer_gym.rl import selection
+    assert written["validation_score"] == selection.validation_score(run)
+    assert selection.choose([summary.with_suffix(".config.yml")], min_seeds=1).scores == {
+        summary.with_suffix(".config.yml"): selection.validation_score(run)}
 
 
 def test_a_tqc_residual_trains_from_its_hyperparameter_file_and_evaluates(tmp_path):

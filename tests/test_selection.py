@@ -91,3 +91,43 @@ def test_the_default_candidate_needs_the_protocols_ten_seeds(tmp_path):
     assert selection.MIN_SEEDS == 10
     with pytest.raises(ValueError, match="min_seeds=10"):
         selection.main([str(r) for r in _sweep(tmp_path, [1.0] * 9)] + ["--into", str(tmp_path / "x")])
+
+
+
+def _summary(results, run, label="res"):
+    """What ``report --collect`` writes beside a run's test rows: its config.yml, its validation score."""
+    config = yaml.safe_load((run / "config.yml").read_text())
+    path = results / label / f"{config['seed']}.config.yml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump({"controller": label, "validation_score": selection.validation_score(run),
+                                    "trained_config": config}))
+    return path
+
+
+def test_a_run_not_kept_enters_by_its_summary_in_its_own_configuration(tmp_path):
+    kept = _sweep(tmp_path / "kept", [1.0, 7.0, 3.0], algo="tqc")
+    gone = [_summary(tmp_path / "results", run) for run in _sweep(tmp_path / "gone", [0, 0, 0, 2.0, 4.0],
+                                                                     algo="tqc")[3:]]  # seeds 3 and 4
+    other = _sweep(tmp_path / "other", [2.0] * 5, algo="sac")
+    best = selection.commit(kept + gone + other, tmp_path / "trained", min_seeds=5)
+    assert best == kept[1]  # tqc's IQM over all five seeds is 3 (2, 3, 4), above sac's 2
+    table = (tmp_path / "trained" / "selection.md").read_text()
+    assert "| res/3 (summary) | tqc-" in table and "| res/4 (summary) | tqc-" in table and "| 5 | 3 |" in table
+
+
+def test_a_chosen_run_not_kept_is_refused_naming_the_seed_to_train_again(tmp_path):
+    kept = _sweep(tmp_path / "kept", [1.0, 2.0])
+    gone = _summary(tmp_path / "results", _sweep(tmp_path / "gone", [0, 0, 9.0])[2])
+    with pytest.raises(ValueError, match="res/2.config.yml, a summary .* train seed 2 again"):
+        selection.commit(kept + [gone], tmp_path / "trained", min_seeds=3)
+    assert not (tmp_path / "trained").exists()
+
+
+@pytest.mark.parametrize("missing", ["validation_score", "trained_config"])
+def test_a_summary_without_what_selection_needs_is_refused_by_name(tmp_path, missing):
+    path = _summary(tmp_path / "results", _run(tmp_path / "s0", [[1.0]]))
+    written = yaml.safe_load(path.read_text())
+    del written[missing]
+    path.write_text(yaml.safe_dump(written))
+    with pytest.raises(ValueError, match=f"0.config.yml: this run summary records no {missing}"):
+        selection.choose([path], min_seeds=1)

@@ -86,6 +86,7 @@ def collect(env_id: str, spec: str, results: str | Path = "agents/results", run_
     from trailer_gym.rl.config import canonical_id
     from trailer_gym.rl.evaluation import rollout
     from trailer_gym.rl.metrics import episode_metrics
+    from trailer_gym.rl.selection import validation_score
 
     env_id = canonical_id(env_id)
     seeds = list(protocol.TEST_SEEDS if seeds is None else seeds)
@@ -110,6 +111,8 @@ def collect(env_id: str, spec: str, results: str | Path = "agents/results", run_
             config["knows"] += f", seeing its latest {ctl.n_stack} observations side by side (frame_stack)"
         config["model"] = str(target)
         config["trained_config"] = getattr(ctl, "config", {}) or {}
+        if (Path(target) / "evaluations.npz").is_file():  # lets selection rank this run once its folder is gone
+            config["validation_score"] = validation_score(target)
     return write_run(results, env_id, name, run_seed, seeds, ro.returns, ro.failed, ro.causes, m, config)
 
 

@@ -19,6 +19,11 @@ most, and its margin is often below what the validation block resolves (Henderso
 2021, "Deep RL at the Edge of the Statistical Precipice", NeurIPS, arXiv:2108.13264, whose IQM is
 the aggregate here as in the report).
 
+A run whose folder was not kept enters by its committed summary instead
+(``agents/results/<id>/<label>/<seed>.config.yml``, which ``python -m trailer_gym.rl.report --collect``
+writes with the run's ``validation_score`` and ``trained_config``), so that ranking ten seeds never
+means training them again; only the chosen run needs its folder.
+
 The chosen run is copied (model, VecNormalize statistics, config.yml, command.txt; those the run
 lacks are removed from the target, so nothing of a previous agent stays) with a ``selection.md``
 listing every configuration and run with its score. The test block plays no part in the choice.
@@ -54,19 +59,49 @@ class Selection(NamedTuple):
     chosen: str  # the chosen configuration's name
 
 
+SUMMARY_SUFFIX = ".config.yml"  # a run summary of agents/results, standing in for a run folder not kept
+
+
+def is_summary(run: str | Path) -> bool:
+    return Path(run).name.endswith(SUMMARY_SUFFIX)
+
+
+def _summary(path: Path) -> dict:
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such run summary")
+    return yaml.safe_load(path.read_text()) or {}
+
+
 def validation_score(run: str | Path) -> float:
-    """Mean return of the run's best evaluation on the validation episodes (``evaluations.npz``)."""
-    path = Path(run) / "evaluations.npz"
+    """Mean return of the run's best evaluation on the validation episodes (``evaluations.npz``), or
+    the ``validation_score`` a run summary recorded from it."""
+    run = Path(run)
+    if is_summary(run):
+        score = _summary(run).get("validation_score")
+        if score is None:
+            raise ValueError(f"{run}: this run summary records no validation_score; pass the run folder")
+        return float(score)
+    path = run / "evaluations.npz"
     if not path.is_file():
         raise FileNotFoundError(f"{path}: not a finished training run (no evaluations.npz)")
     return float(np.load(path)["results"].mean(axis=1).max())
 
 
 def _config(run: Path) -> dict:
+    if is_summary(run):
+        config = _summary(run).get("trained_config")
+        if not config:
+            raise ValueError(f"{run}: this run summary records no trained_config; pass the run folder")
+        return config
     path = run / "config.yml"
     if not path.is_file():
         raise FileNotFoundError(f"{path}: a training run's config.yml is needed to tell its configuration")
     return yaml.safe_load(path.read_text())
+
+
+def run_name(run: Path) -> str:
+    """A run folder's name, or a summary's ``<label>/<seed> (summary)``."""
+    return f"{run.parent.name}/{run.name.removesuffix(SUMMARY_SUFFIX)} (summary)" if is_summary(run) else run.name
 
 
 def configuration(config: dict) -> str:
@@ -128,7 +163,7 @@ def _table(selection: Selection, min_seeds: int) -> str:
                      f"{differences[name]} |{note}")
     lines += ["", "| run | configuration | validation return |", "|---|---|---|"]
     for name, members in selection.configurations.items():
-        lines += [f"| {run.name} | {name} | {selection.scores[run]:.6g} |{' chosen' if run == selection.best else ''}"
+        lines += [f"| {run_name(run)} | {name} | {selection.scores[run]:.6g} |{' chosen' if run == selection.best else ''}"
                   for run in members]
     return "\n".join(lines)
 
@@ -137,6 +172,10 @@ def commit(runs, into: str | Path, min_seeds: int = MIN_SEEDS) -> Path:
     """Copy the chosen run's artefacts to ``into`` and write selection.md; returns the chosen run."""
     selection = choose(runs, min_seeds)
     best, into = selection.best, Path(into)
+    if is_summary(best):
+        raise ValueError(f"runs: the chosen run is {best}, a summary whose run folder was not kept; its model is "
+                         f"needed: train seed {_config(best).get('seed')} again (seeded training is deterministic) "
+                         "and pass its folder instead")
     into.mkdir(parents=True, exist_ok=True)
     for name in ARTEFACTS:
         if (best / name).is_file():
@@ -147,7 +186,8 @@ def commit(runs, into: str | Path, min_seeds: int = MIN_SEEDS) -> Path:
         "# Selection on the validation block\n\n"
         "Score: the mean return of each run's best evaluation on the fixed validation episodes (evaluations.npz).\n"
         f"Rule: among the configurations with at least {min_seeds} seeds, the one with the highest IQM score;\n"
-        f"within it, the best run. The committed model is {best.name}'s best_model.zip.\n\n"
+        f"within it, the best run. The committed model is {best.name}'s best_model.zip.\n"
+        "A run marked (summary) enters by the validation score its committed run summary records.\n\n"
         f"{_table(selection, min_seeds)}\n")
     return best
 
@@ -156,7 +196,8 @@ def main(argv: list[str] | None = None) -> Path:
     parser = argparse.ArgumentParser(prog="python -m trailer_gym.rl.selection", description=__doc__.splitlines()[0],
                                      formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     parser.add_argument("runs", nargs="+", help="training run folders (each with evaluations.npz, best_model.zip, "
-                                                "config.yml), of one or more configurations")
+                                                "config.yml), of one or more configurations, or the run summaries "
+                                                "(agents/results/ID/LABEL/SEED.config.yml) of runs not kept")
     parser.add_argument("--into", required=True, help="where the chosen agent goes, e.g. agents/trained/ID")
     parser.add_argument("--min-seeds", type=int, default=MIN_SEEDS,
                         help="seeds a configuration needs to be a candidate (the protocol's headline runs)")
