@@ -1,6 +1,6 @@
 env_id: trailer_gym/SuitcaseSpeed-v0
-algo: sac
-seed: 5
+algo: tqc
+seed: 0
 vec: native
 n_timesteps: 100000
 n_envs: 8
@@ -23,10 +23,14 @@ hyperparams:
   train_freq: 1
   gradient_steps: 2
   ent_coef: auto
-  policy_kwargs: dict(log_std_init=-1.0, net_arch=[256, 256])
+  top_quantiles_to_drop_per_net: 2
+  policy_kwargs: dict(log_std_init=-1.0, net_arch=[256, 256], n_quantiles=25, n_critics=2)
   env_kwargs: dict(termination_penalty=1000.0)
-  residual: dead_reckoning
+  residual: careful_until_rocked
   residual_scale: 0.5
+  residual_shield: true
+  residual_observe: true
+  residual_until_latch: true
 versions:
   trailer_gym: 0.1.0
   stable_baselines3: 2.9.2

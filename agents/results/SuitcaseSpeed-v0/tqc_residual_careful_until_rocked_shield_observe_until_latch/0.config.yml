@@ -4,7 +4,7 @@ run_seed: 0
 episodes: 100
 first_seed: 20000
 last_seed: 20099
-spec: tqc_residual_careful_until_rocked_shield_observe_until_latch=runs/sweeps/suit_tqc_res_rocked_obs_latch_100k/runs/tqc_SuitcaseSpeed-v0_s0
+spec: tqc_residual_careful_until_rocked_shield_observe_until_latch=runs/sweeps/suit_tqc_res_rocked_obs_latch_100k_s0_again/runs/tqc_SuitcaseSpeed-v0_s0
 kind: agent
 knows: 'the observation + what its base careful_until_rocked knows (observation omega_x,
   v + memory + the scenario''s farthest bump: dead_reckoning that also takes the bump
@@ -13,7 +13,7 @@ knows: 'the observation + what its base careful_until_rocked knows (observation 
   correcting it only until it latches (residual_until_latch)'
 env_kwargs: {}
 label: tqc_residual_careful_until_rocked_shield_observe_until_latch
-model: runs/sweeps/suit_tqc_res_rocked_obs_latch_100k/runs/tqc_SuitcaseSpeed-v0_s0
+model: runs/sweeps/suit_tqc_res_rocked_obs_latch_100k_s0_again/runs/tqc_SuitcaseSpeed-v0_s0
 trained_config:
   env_id: trailer_gym/SuitcaseSpeed-v0
   algo: tqc
@@ -54,6 +54,4 @@ trained_config:
     torch: 2.13.0+cpu
     gymnasium: 1.4.0
     python: 3.11.7
-validation_score: 467.3
-validation_score_source: 'agents/trained/SuitcaseSpeed-v0/selection.md at 6b4d716,
-  to 4 significant digits: the run folder was not kept'
+validation_score: 467.333251953125
