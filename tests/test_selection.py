@@ -93,7 +93,6 @@ def test_the_default_candidate_needs_the_protocols_ten_seeds(tmp_path):
         selection.main([str(r) for r in _sweep(tmp_path, [1.0] * 9)] + ["--into", str(tmp_path / "x")])
 
 
-
 def _summary(results, run, label="res"):
     """What ``report --collect`` writes beside a run's test rows: its config.yml, its validation score."""
     config = yaml.safe_load((run / "config.yml").read_text())

@@ -163,8 +163,8 @@ def _table(selection: Selection, min_seeds: int) -> str:
                      f"{differences[name]} |{note}")
     lines += ["", "| run | configuration | validation return |", "|---|---|---|"]
     for name, members in selection.configurations.items():
-        lines += [f"| {run_name(run)} | {name} | {selection.scores[run]:.6g} |{' chosen' if run == selection.best else ''}"
-                  for run in members]
+        lines += [f"| {run_name(run)} | {name} | {selection.scores[run]:.6g} |"
+                  + (" chosen" if run == selection.best else "") for run in members]
     return "\n".join(lines)
 
 
