@@ -54,3 +54,6 @@ trained_config:
     torch: 2.13.0+cpu
     gymnasium: 1.4.0
     python: 3.11.7
+validation_score: 488.073
+validation_score_source: 'agents/trained/SuitcaseSpeedRealistic-v0/selection.md at
+  6b4d716, to 6 significant digits: the run folder was not kept'

@@ -49,3 +49,6 @@ trained_config:
     torch: 2.13.0+cpu
     gymnasium: 1.4.0
     python: 3.11.7
+validation_score: 480.182
+validation_score_source: 'agents/trained/TrailerSpeedRealistic-v0/selection.md at
+  6b4d716, to 6 significant digits: the run folder was not kept'
