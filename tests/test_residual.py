@@ -295,6 +295,42 @@ def test_an_observing_residual_sees_its_bases_action_distance_and_rocked_flag():
     assert ends >= n and rocked.any()
 
 
+TRAILER_REAL = "trailer_gym/TrailerSpeedRealistic-v0"
+
+
+def test_an_observing_residual_over_sway_control_sees_its_latch_and_yaw_rate_envelope():
+    n, steps = 2, 90  # episodes of 40 steps: each member starts afresh twice (the window empties)
+    plain = NativeVecEnv(TRAILER_REAL, n, max_episode_steps=40)
+    env = ResidualVecEnv(NativeVecEnv(TRAILER_REAL, n, max_episode_steps=40), "sway_control", 0.5, TRAILER_REAL,
+                         observe=True)
+    width = plain.observation_space.shape[0]
+    assert env.observation_space.shape == (width + 3,)
+    baseline = make_baseline("sway_control", plain, TRAILER_REAL)
+    names, scales = list(plain.venv.task.obs_names), baseline.scales
+    window = round(1.5 / plain.venv.task.config.control_dt)  # sway_control's default window_s, in steps
+    plain.seed(3)
+    env.seed(3)
+    obs_p, obs_r = plain.reset(), env.reset()
+    state, start, seen = None, np.ones(n, bool), [[] for _ in range(n)]
+    ends, braked = 0, False
+    for _ in range(steps):
+        rate = np.abs(obs_p[:, names.index("psi_d")] * scales[names.index("psi_d")])
+        for i in range(n):  # the |psi_d| of the episode's latest `window` steps, written out here
+            seen[i] = ([] if start[i] else seen[i][-(window - 1):]) + [rate[i]]
+        envelope = np.array([max(s) for s in seen])
+        action, state = baseline.predict(obs_p, state=state, episode_start=start)
+        assert all(env.observation_space.contains(o) for o in obs_r)
+        np.testing.assert_array_equal(obs_r[:, :width], obs_p)
+        np.testing.assert_allclose(obs_r[:, width], action[:, 0])
+        np.testing.assert_array_equal(obs_r[:, width + 1], state[:, 0])  # braking
+        np.testing.assert_allclose(obs_r[:, width + 2], np.clip(envelope / 0.05, 0, 10), rtol=1e-5, atol=1e-6)
+        obs_p, _, done_p, _ = plain.step(action)
+        obs_r, _, done_r, _ = env.step(np.zeros((n, 1), np.float32))
+        np.testing.assert_array_equal(done_r, done_p)
+        start, ends, braked = done_p, ends + int(done_p.sum()), braked or bool(state[:, 0].any())
+    assert ends >= 2 * n and braked  # the window was emptied, and the rule braked on the sway
+
+
 def test_an_observing_residual_run_trains_and_evaluates_on_its_wider_observation(tmp_path):
     from stable_baselines3 import SAC
     from stable_baselines3.common.vec_env import VecNormalize

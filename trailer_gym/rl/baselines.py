@@ -216,6 +216,12 @@ class SwayControl(Baseline):
         a = np.where(braking, np.where(v > self.v_floor, -self.decel, 0.0), self.gain * (v_des - v))
         return np.where(a >= 0, a / cfg.max_accel, a / cfg.max_brake)
 
+    feature_high = (1.0, 10.0)
+
+    def features(self, state):
+        """The braking latch and the envelope A as a multiple of ``on``, up to 10 (0.5 rad/s at the default)."""
+        return np.column_stack([state[:, 0], np.clip(state[:, 1:].max(axis=1) / self.on, 0.0, 10.0)])
+
 
 class CarefulWalk(Baseline):
     """Suitcase: walk at ``target`` m/s throughout (slow down when faster, hold otherwise)."""
