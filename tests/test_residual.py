@@ -323,7 +323,8 @@ def test_an_observing_residual_over_sway_control_sees_its_latch_and_yaw_rate_env
         np.testing.assert_array_equal(obs_r[:, :width], obs_p)
         np.testing.assert_allclose(obs_r[:, width], action[:, 0])
         np.testing.assert_array_equal(obs_r[:, width + 1], state[:, 0])  # braking
-        np.testing.assert_allclose(obs_r[:, width + 2], np.clip(envelope / 0.05, 0, 10), rtol=1e-5, atol=1e-6)
+        np.testing.assert_allclose(obs_r[:, width + 2], np.clip(envelope / 0.05, 0, 10),  # / its default `on`
+                                   rtol=1e-5, atol=1e-6)
         obs_p, _, done_p, _ = plain.step(action)
         obs_r, _, done_r, _ = env.step(np.zeros((n, 1), np.float32))
         np.testing.assert_array_equal(done_r, done_p)
