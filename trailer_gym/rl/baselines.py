@@ -208,7 +208,7 @@ class SwayControl(Baseline):
     def step(self, raw, state, fresh):
         state[:, 1:] = np.roll(state[:, 1:], 1, axis=1)
         state[:, 1] = np.abs(self.col(raw, "psi_d"))
-        amp = state[:, 1:].max(axis=1)
+        amp = self.envelope(state)
         braking = np.where(self.latched(state), amp >= self.off, amp > self.on)
         state[:, 0] = braking
         cfg = self.task.config
@@ -216,11 +216,16 @@ class SwayControl(Baseline):
         a = np.where(braking, np.where(v > self.v_floor, -self.decel, 0.0), self.gain * (v_des - v))
         return np.where(a >= 0, a / cfg.max_accel, a / cfg.max_brake)
 
+    @staticmethod
+    def envelope(state: np.ndarray) -> np.ndarray:
+        """A [rad/s]: the largest |psi_d| in each member's window."""
+        return state[:, 1:].max(axis=1)
+
     feature_high = (1.0, 10.0)
 
     def features(self, state):
         """The braking latch and the envelope A as a multiple of ``on``, up to 10 (0.5 rad/s at the default)."""
-        return np.column_stack([state[:, 0], np.clip(state[:, 1:].max(axis=1) / self.on, 0.0, 10.0)])
+        return np.column_stack([state[:, 0], np.clip(self.envelope(state) / self.on, 0.0, 10.0)])
 
 
 class CarefulWalk(Baseline):
