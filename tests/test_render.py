@@ -103,14 +103,12 @@ def test_trail_resets_on_a_new_episode():
         env.step(_action(env))
         env.render()
     renderer = env.unwrapped.renderer
-    (trail,) = renderer._trails.values()
-    assert len(trail.points) == 6
+    assert list(renderer.trail_lengths().values()) == [6]
     env.render()  # the same state again adds nothing
-    assert len(trail.points) == 6
+    assert list(renderer.trail_lengths().values()) == [6]
     env.reset(seed=1)  # s jumps back to 0: a new trail
     env.render()
-    (trail,) = renderer._trails.values()
-    assert len(trail.points) == 1
+    assert list(renderer.trail_lengths().values()) == [1]
     env.close()
 
 
@@ -179,7 +177,7 @@ def test_vector_members_render_separately():
     task = venv.unwrapped.task
     a, b = renderer.render(task.scene(0), member=0), renderer.render(task.scene(1), member=1)
     assert a.shape == b.shape == (400, 600, 3) and not np.array_equal(a, b)
-    assert len(renderer._trails) == 2
+    assert len(renderer.trail_lengths()) == 2
     renderer.close()
     venv.close()
 

@@ -91,13 +91,11 @@ def test_saturated_terms_stay_bounded_in_a_wild_state():
     env.reset(seed=1, options=dict(d0=0.0))
     task = env.unwrapped.task
     task.observables[0, 2], task.observables[0, 5] = 3.0, 80.0  # phi 172 deg, omega_z 80 rad/s
-    from trailer_gym.envs.suitcase_task import _rewards
-
-    active, failed = np.ones(1, bool), np.zeros(1, bool)
-    _rewards(task.Y, task.observables, task.accel, task.v_des, failed, active, task._events, task._n_events,
-             task._reward_constants, task._terms, task._reward, task._impacts)
-    b = task.config.reward_bounds()
-    assert task._terms[0, 1] == pytest.approx(b["roll"][0]) and task._terms[0, 2] == pytest.approx(b["yaw_rate"][0])
+    reward = task.score(failed=np.zeros(1, bool), active=np.ones(1, bool))
+    b, info = task.config.reward_bounds(), task.infos()
+    assert info["reward_roll"][0] == pytest.approx(b["roll"][0])
+    assert info["reward_yaw_rate"][0] == pytest.approx(b["yaw_rate"][0])
+    assert b["total"][0] <= reward[0] <= b["total"][1]
 
 
 def test_a_runaway_state_is_a_diverged_termination():

@@ -95,7 +95,7 @@ def test_impact_conserves_angular_momentum_about_the_hand_to_wheel_axis(params):
         assert gd[1] < -0.05 and abs(gd[0]) < 1e-9  # left wheel coming down, right on the pivot axis
         u_L = rho_L / np.linalg.norm(rho_L)
         before = S.angular_momentum_about(y, p, tuple(u_L))
-        after_y, mode = S._impact(y, S.RIGHT_ONLY, S.LEFT, p, NO_OBSTACLE)
+        after_y, mode = S.impact(y, S.RIGHT_ONLY, S.LEFT, p, NO_OBSTACLE)
         assert mode == S.LEFT_ONLY  # the rocking passes to the left wheel
         assert S.angular_momentum_about(after_y, p, tuple(u_L)) == pytest.approx(before, rel=1e-12, abs=1e-14)
         if v == 0.0:  # no hand velocity, no hand work: the impact cannot add kinetic energy
@@ -188,7 +188,7 @@ def test_impact_reduces_to_housner_in_the_planar_limit():
         y[4:7] = 1.0 * u_R
         if S.geometry(y, p, NO_OBSTACLE)[6][1] > 0:
             y[4:7] = -y[4:7]
-        after, mode = S._impact(y, S.RIGHT_ONLY, S.LEFT, p, NO_OBSTACLE)
+        after, mode = S.impact(y, S.RIGHT_ONLY, S.LEFT, p, NO_OBSTACLE)
         ratios.append(np.linalg.norm(after[4:7]) / np.linalg.norm(y[4:7]))
     I_P = Tx + m * (b**2 + f**2)  # about the edge
     housner = 1 - 2 * m * b**2 / I_P

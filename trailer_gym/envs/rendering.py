@@ -146,6 +146,10 @@ class Renderer:
             return None
         return np.ascontiguousarray(np.transpose(pg.surfarray.array3d(surf), (1, 0, 2)), dtype=np.uint8)
 
+    def trail_lengths(self) -> dict[Hashable, int]:
+        """How many points each member's wheel trail holds now (a trail restarts when its scene jumps back)."""
+        return {key: len(trail.points) for key, trail in self._trails.items()}
+
     def close(self) -> None:
         if self._window is not None and self._pg is not None:
             self._pg.display.quit()

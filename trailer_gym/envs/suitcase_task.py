@@ -313,11 +313,17 @@ class SuitcaseTask:
             self.Y[bad] = np.nan_to_num(self.Y[bad], nan=0.0, posinf=0.0, neginf=0.0)
             self.Y[bad, 0] = 1.0
         self._refresh()
-        _rewards(self.Y, self.observables, self.accel, self.v_des, failed, active, self._events, self._n_events,
-                 self._reward_constants, self._terms, self._reward, self._impacts)
+        self.score(failed, active)
         self._failed = failed
         self._noise.draw(active)
         return self._reward.copy(), failed.copy()
+
+    def score(self, failed: np.ndarray, active: np.ndarray) -> np.ndarray:
+        """The rewards of the current observables and the last step's events and accelerations (their terms
+        go to ``infos()``): (n,) floats; ``failed`` members get the termination penalty."""
+        _rewards(self.Y, self.observables, self.accel, self.v_des, failed, active, self._events, self._n_events,
+                 self._reward_constants, self._terms, self._reward, self._impacts)
+        return self._reward.copy()
 
     def _cause(self, i: int) -> str:
         if not self._failed[i]:

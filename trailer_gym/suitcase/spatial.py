@@ -647,7 +647,7 @@ def _impact_rows(y, wheels_mask, target_normal, p, obstacle, lateral=True):
 
 
 @_jit
-def _impact(y, mode, j, p, obstacle):
+def impact(y, mode, j, p, obstacle):
     """Impact of wheel j; returns (new state, new mode before the consistency check)."""
     geo = geometry(y, p, obstacle)
     gd = geo[6]
@@ -778,7 +778,7 @@ def advance_inplace(y, mode, t, dt, n_steps, a_long, a_lat, p, obstacle, events,
                 _store(project_velocity(y, mode, p, obstacle), y)
             elif first <= 1:
                 kind, wheel = IMPACT, first
-                y_new, mode = _impact(y, mode, first, p, obstacle)
+                y_new, mode = impact(y, mode, first, p, obstacle)
                 _store(y_new, y)
             elif first <= 3:
                 kind, wheel = LIFT_OFF, first - 2
@@ -787,7 +787,7 @@ def advance_inplace(y, mode, t, dt, n_steps, a_long, a_lat, p, obstacle, events,
                 wheel = int(obstacle[0])
                 gd = geometry(y, p, obstacle)[6]
                 if gd[wheel] < -p[_VS]:  # the new slope points into the wheel's path: an impact
-                    y_new, mode = _impact(y, mode, wheel, p, obstacle)
+                    y_new, mode = impact(y, mode, wheel, p, obstacle)
                     _store(y_new, y)
                     kind = IMPACT
                 elif gd[wheel] > p[_VS]:  # the road falls away faster than the wheel: airborne
