@@ -23,6 +23,7 @@ from trailer_gym.rl.training import train  # noqa: E402
 
 SPEED = "trailer_gym/TrailerSpeed-v0"
 DAMPER = "trailer_gym/TrailerHitchDamper-v0"
+SUITCASE = "trailer_gym/SuitcaseSpeed-v0"
 
 
 @pytest.mark.parametrize("env_id, base", [(DAMPER, "lqr_nominal"), (SPEED, "sway_control")])
@@ -76,6 +77,8 @@ def test_the_correction_is_scaled_added_and_clipped_to_the_action_range():
     ({"residual": "sway_control", "residual_observe": "true"}, "residual_observe: must be true or false"),
     ({"residual_until_latch": True}, "residual_until_latch is given without residual"),
     ({"residual": "brake", "residual_until_latch": "yes"}, "residual_until_latch: must be true or false"),
+    ({"residual_from_rocked": True}, "residual_from_rocked is given without residual"),
+    ({"residual": "careful_until_rocked", "residual_from_rocked": 0}, "residual_from_rocked: must be true or false"),
 ])
 def test_bad_residual_hyperparameters_are_refused_by_name(hp, match):
     with pytest.raises(ValueError, match=match):
@@ -84,9 +87,9 @@ def test_bad_residual_hyperparameters_are_refused_by_name(hp, match):
 
 def test_residual_settings_default_scale_and_absence():
     assert residual_settings({}) is None
-    assert residual_settings({"residual": "on_off"}) == ("on_off", 1.0, False, False, False)
+    assert residual_settings({"residual": "on_off"}) == ("on_off", 1.0, False, False, False, False)
     assert residual_settings({"residual": "lqr_nominal", "residual_scale": "0.25"}) == ("lqr_nominal", 0.25, False,
-                                                                                        False, False)
+                                                                                        False, False, False)
     assert residual_settings({"residual": "sway_control", "residual_shield": True}).shield is True
     assert residual_settings({"residual": "sway_control", "residual_observe": True}).observe is True
     assert residual_settings({"residual": "brake", "residual_until_latch": True}).until_latch is True
@@ -108,11 +111,11 @@ def test_the_config_module_knows_the_residual_names_without_loading_stable_basel
 
 @pytest.mark.parametrize("key", FLAGS)
 def test_each_residual_flag_reaches_its_own_switch_and_no_other(key):
-    settings = residual_settings({"residual": "brake", key: True})
-    residual = ResidualVecEnv(NativeVecEnv(SPEED, 1), settings.base, settings.scale, SPEED,
+    settings = residual_settings({"residual": "careful_until_rocked", key: True})  # a base that has every switch
+    residual = ResidualVecEnv(NativeVecEnv(SUITCASE, 1), settings.base, settings.scale, SUITCASE,
                               **settings.switches()).residual
     seen = {"residual_shield": residual.shield, "residual_observe": residual.observe,
-            "residual_until_latch": residual.until_latch}
+            "residual_until_latch": residual.until_latch, "residual_from_rocked": residual.from_rocked}
     assert seen == {flag: flag == key for flag in FLAGS}
     with pytest.raises(TypeError):  # keyword-only: two booleans cannot trade places unnoticed
         ResidualAction(residual.base, 0.5, True)
@@ -180,6 +183,47 @@ def test_until_latch_the_correction_acts_and_once_latched_the_rule_alone(env_id,
     assert latched_steps > 0 and free_steps > 0
     with pytest.raises(ValueError, match="combine needs the baseline's state"):
         gated.combine(g_base, correction)
+
+
+def test_from_rocked_the_rule_alone_until_the_bump_is_felt_then_the_correction_until_the_latch():
+    env = NativeVecEnv(SUITCASE, 1)
+    baseline = make_baseline("careful_until_rocked", env, SUITCASE)
+    gated = ResidualAction(make_baseline("careful_until_rocked", env, SUITCASE), 0.5, until_latch=True,
+                           from_rocked=True)
+    env.seed(5)
+    env.set_options(dict(distance=0.5))  # a bump half a metre ahead: felt early, before the farthest bump
+    obs = env.reset()
+    state = gated_state = None
+    phases = {"before": 0, "corrected": 0, "latched": 0}
+    rng = np.random.default_rng(1)
+    for k in range(400):  # the rule's own actions drive the env
+        start = np.array([k == 0])
+        a, state = baseline.predict(obs, state=state, episode_start=start)
+        correction = rng.uniform(-1, 1, size=(1, 1)).astype(np.float32)
+        g_base, gated_state = gated.propose(obs, gated_state, start)
+        action = gated.combine(g_base, correction, gated_state)
+        rocked, latched = state[0, 3] > 0.5, state[0, 0] > 0.5
+        phase = "latched" if latched else ("corrected" if rocked else "before")
+        phases[phase] += 1
+        if phase == "corrected":
+            assert action[0, 0] == pytest.approx(float(np.clip(a[0, 0] + 0.5 * correction[0, 0], -1, 1)), abs=1e-6)
+        else:
+            assert action[0, 0] == a[0, 0]
+        obs, _, done, _ = env.step(a)
+        if done[0]:
+            break
+    assert min(phases.values()) > 0, phases
+    with pytest.raises(ValueError, match="residual_from_rocked: combine needs the baseline's state"):
+        ResidualAction(gated.base, 0.5, from_rocked=True).combine(g_base, correction)
+
+
+@pytest.mark.parametrize("env_id, base", [(SUITCASE, "dead_reckoning"), (DAMPER, "best_constant")])
+def test_from_rocked_is_refused_over_a_rule_without_a_rocked_flag_before_a_run_folder_is_made(env_id, base, tmp_path):
+    with pytest.raises(ValueError, match=f"residual_from_rocked: only over a rule that remembers the rocking "
+                                         f"\\(careful_until_rocked\\), not {base}"):
+        train(env_id, "sac", timesteps=128, n_envs=2, hyperparams={"residual": base, "residual_from_rocked": True},
+              run_dir=tmp_path / "run", progress_bar=False, eval_freq=0)
+    assert not (tmp_path / "run").exists()
 
 
 def test_the_shield_is_refused_on_the_damper_before_a_run_folder_is_made(tmp_path):

@@ -357,7 +357,12 @@ class CarefulUntilRocked(DeadReckoning):
         return super().step(raw, state, fresh)
 
     def walked(self, state):
-        return np.where(state[:, 3] > 0.5, np.inf, state[:, 1])
+        return np.where(self.has_rocked(state), np.inf, state[:, 1])
+
+    @staticmethod
+    def has_rocked(state: np.ndarray) -> np.ndarray:
+        """Each member's rocked flag (column 3 of its state row) as a bool: the bump has been felt."""
+        return state[:, 3] > 0.5
 
     feature_high = (1.0, 2.0, 1.0)
 

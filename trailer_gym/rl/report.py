@@ -106,7 +106,9 @@ def collect(env_id: str, spec: str, results: str | Path = "agents/results", run_
                                                       if s.observe else "")
                                + (", never braking less than its base (residual_shield)" if s.shield else "")
                                + (", correcting it only until it latches (residual_until_latch)"
-                                  if s.until_latch else ""))
+                                  if s.until_latch else "")
+                               + (", correcting it only once it has felt the bump (residual_from_rocked)"
+                                  if s.from_rocked else ""))
         if ctl.n_stack > 1:
             config["knows"] += f", seeing its latest {ctl.n_stack} observations side by side (frame_stack)"
         config["model"] = str(target)

@@ -27,6 +27,11 @@ calm; ``sway_control``'s latch releases, so there: while it brakes), so the agen
 only while it is still deciding. Chosen on the validation block: the committed
 SuitcaseSpeedRealistic-v0 agent, with its correction zeroed there, lost to its rule on 7 of the 100
 validation episodes instead of 15 (agents/results/README.md).
+``residual_from_rocked`` (default false; over ``careful_until_rocked`` only): the correction is zero
+until the rule has felt the bump (its rocked flag), so the agent meets the bump exactly as the rule
+does and corrects only the walk after it. Chosen on the validation block: with its correction also
+zeroed there, nothing retrained, the committed SuitcaseSpeedRealistic-v0 agent lost to its rule on 3
+of the 100 validation episodes instead of 8 (agents/results/README.md).
 Needs the native vector env (the baseline is bound to its batched task).
 """
 
@@ -53,11 +58,13 @@ class ResidualAction:
     ``combine``; ``observation`` is what an agent with ``observe`` sees."""
 
     def __init__(self, base: Baseline, scale: float, *, shield: bool = False, observe: bool = False,
-                 until_latch: bool = False):
+                 until_latch: bool = False, from_rocked: bool = False):
         if shield:
             require_speed_task(base.task)
+        if from_rocked:
+            require_rocked_flag(base)
         self.base, self.scale, self.shield, self.observe = base, float(scale), bool(shield), bool(observe)
-        self.until_latch = bool(until_latch)
+        self.until_latch, self.from_rocked = bool(until_latch), bool(from_rocked)
         self.extra = 1 + len(base.feature_high) if observe else 0  # observation entries beyond the env's
 
     def propose(self, obs: np.ndarray, state=None, episode_start=None):
@@ -66,12 +73,15 @@ class ResidualAction:
         return np.asarray(base, dtype=np.float32), state
 
     def combine(self, base: np.ndarray, correction: np.ndarray, state: np.ndarray | None = None) -> np.ndarray:
-        """The env action from ``propose``'s action and state (``until_latch`` reads the latch in it)."""
+        """The env action from ``propose``'s action and state (``until_latch`` and ``from_rocked`` read it)."""
         correction = np.asarray(correction, dtype=np.float32).reshape(base.shape)
-        if self.until_latch:
+        for on, flag, gate in ((self.until_latch, "residual_until_latch", lambda s: self.base.latched(s)),
+                               (self.from_rocked, "residual_from_rocked", lambda s: ~self.base.has_rocked(s))):
+            if not on:
+                continue
             if state is None:
-                raise ValueError("residual_until_latch: combine needs the baseline's state from propose")
-            correction = np.where(np.reshape(self.base.latched(state), base.shape), 0.0, correction)
+                raise ValueError(f"{flag}: combine needs the baseline's state from propose")
+            correction = np.where(np.reshape(gate(state), base.shape), 0.0, correction)
         action = np.clip(base + self.scale * correction, -1.0, 1.0)
         if self.shield:  # where the baseline brakes, brake at least as hard
             action = np.where(base < 0, np.minimum(action, base), action)
@@ -95,12 +105,23 @@ class ResidualAction:
                               np.concatenate([space.high, [1.0], high]).astype(np.float32), dtype=np.float32)
 
 
+def require_rocked_flag(base: Baseline | str) -> None:
+    """``residual_from_rocked`` reads the rule's rocked flag: refuse a baseline that keeps none."""
+    if not hasattr(base, "has_rocked"):
+        raise ValueError(f"hyperparameter residual_from_rocked: only over a rule that remembers the rocking "
+                         f"(careful_until_rocked), not {getattr(base, 'name', base)}")
+
+
 def check_residual_env(settings: ResidualSettings, env_id: str) -> None:
     """The settings' fit to ``env_id``, checked before a run starts (a run folder is made)."""
-    if settings.shield:
+    if settings.shield or settings.from_rocked:
         env = gym.make(env_id)
         try:
-            require_speed_task(find_task(env))
+            task = find_task(env)
+            if settings.shield:
+                require_speed_task(task)
+            if settings.from_rocked:  # a damper rule keeps no rocked flag (and best_constant would search first)
+                require_rocked_flag(settings.base if is_damper(task) else make_baseline(settings.base, env, env_id))
         finally:
             env.close()
 
@@ -110,10 +131,9 @@ class ResidualVecEnv(VecEnvWrapper):
     baseline reads the env's own observations. The baseline acts on each observation as it arrives,
     so that an agent with ``observe`` sees that action before it corrects it."""
 
-    def __init__(self, venv, base: str, scale: float, env_id: str, *, shield: bool = False, observe: bool = False,
-                 until_latch: bool = False):
-        residual = ResidualAction(make_baseline(base, venv, env_id), scale, shield=shield, observe=observe,
-                                  until_latch=until_latch)
+    def __init__(self, venv, base: str, scale: float, env_id: str, **switches: bool):
+        """``switches``: ResidualAction's keyword-only booleans (``ResidualSettings.switches()``)."""
+        residual = ResidualAction(make_baseline(base, venv, env_id), scale, **switches)
         super().__init__(venv, observation_space=residual.observation_space(venv.observation_space))
         self.residual = residual
         self._base = None  # the baseline's action on the latest observations

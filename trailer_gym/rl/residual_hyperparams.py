@@ -20,6 +20,7 @@ class ResidualSettings(NamedTuple):
     shield: bool = False  # keep the baseline's braking
     observe: bool = False  # the agent also sees the baseline's action and memory
     until_latch: bool = False  # no correction once the baseline has latched
+    from_rocked: bool = False  # no correction before the suitcase rule has felt the bump
 
     def switches(self) -> dict[str, bool]:
         """The booleans by name, for ResidualAction's and ResidualVecEnv's keyword-only arguments."""
