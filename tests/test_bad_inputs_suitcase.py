@@ -26,6 +26,11 @@ P = SuitcaseParams()
 SUITCASE = "trailer_gym/SuitcaseSpeed-v0"
 
 
+def tiny():
+    """A case inside every bound of SuitcaseParams that double precision cannot compute."""
+    return SuitcaseParams(l=1e-300, H=5e-301, e=0.0, f=0.0)
+
+
 def sim(**kw):
     return lambda: simulate_suitcase(P, kw.pop("t_end", 0.01), **kw)
 
@@ -59,6 +64,26 @@ ROWS = [
     ("params.restitution", lambda: SuitcaseParams(restitution=1.5), ValueError, r"SuitcaseParams\.restitution .*\[0, 1\]"),
     ("params.inertia", lambda: SuitcaseParams(theta_x=10.0), ValueError, r"theta_x, theta_y, theta_z must satisfy"),
     ("params.bool", lambda: SuitcaseParams(g=True), TypeError, r"SuitcaseParams\.g must be a real number"),
+    # upper bounds (_UPPER): 1e300 gave NaN initial states, a diverged first step or "dt ... in (0.0, 0.0]"
+    ("params.m huge", lambda: SuitcaseParams(m=1e300), ValueError, r"^SuitcaseParams\.m must be a finite number > 0 and <= 1000 \[kg\]"),
+    ("params.l huge", lambda: SuitcaseParams(l=1e300), ValueError, r"^SuitcaseParams\.l must be a finite number > 0 and <= 1000 \[m\]"),
+    ("params.H huge", lambda: SuitcaseParams(H=2e3), ValueError, r"^SuitcaseParams\.H must be a finite number > 0 and <= 1000 \[m\]"),
+    ("params.b huge", lambda: SuitcaseParams(b=1e300), ValueError, r"^SuitcaseParams\.b must be a finite number > 0 and <= 10 \[m\]"),
+    ("params.f huge", lambda: SuitcaseParams(f=1e300), ValueError, r"^SuitcaseParams\.f must be a finite number in \[-10, 10\] \[m\]"),
+    ("params.f -huge", lambda: SuitcaseParams(f=-11.0), ValueError, r"^SuitcaseParams\.f must be a finite number in \[-10, 10\]"),
+    ("params.f inf", lambda: SuitcaseParams(f=math.inf), ValueError, r"^SuitcaseParams\.f must be a finite number in \[-10, 10\]"),
+    ("params.theta_z huge", lambda: SuitcaseParams(theta_z=1e300), ValueError,
+     r"^SuitcaseParams\.theta_z must be a finite number > 0 and <= 10000 \[kg m\^2\]"),
+    ("params.wheel_radius huge", lambda: SuitcaseParams(wheel_radius=2.0), ValueError,
+     r"^SuitcaseParams\.wheel_radius must be a finite number > 0 and <= 1 \[m\]"),
+    ("params.g huge", lambda: SuitcaseParams(g=1e3), ValueError, r"^SuitcaseParams\.g must be a finite number > 0 and <= 100 \[m/s\^2\]"),
+    ("params.settle_speed huge", lambda: SuitcaseParams(settle_speed=10.0), ValueError,
+     r"^SuitcaseParams\.settle_speed must be a finite number > 0 and <= 1 \[m/s\]"),
+    ("params.baumgarte_p huge", lambda: SuitcaseParams(baumgarte_p=1e300), ValueError,
+     r"^SuitcaseParams\.baumgarte_p must be a finite number > 0 and <= 1e\+08 \[1/s\^2\]"),
+    ("params.baumgarte_d huge", lambda: SuitcaseParams(baumgarte_d=1e300), ValueError,
+     r"^SuitcaseParams\.baumgarte_d must be a finite number > 0 and <= 10000 \[1/s\]"),
+    ("params.m np huge", lambda: SuitcaseParams(m=np.float32(1e30)), ValueError, r"^SuitcaseParams\.m must be a finite number > 0 and <= 1000"),
     # SuitcaseObstacle
     ("obstacle.diameter nan", lambda: SuitcaseObstacle(NAN), ValueError, r"SuitcaseObstacle\.diameter must be a finite number > 0"),
     ("obstacle.diameter 0", lambda: SuitcaseObstacle(0.0), ValueError, r"SuitcaseObstacle\.diameter must be a finite number > 0"),
@@ -74,6 +99,9 @@ ROWS = [
     ("initial.lift neg", lambda: suitcase_initial_state(P, 1.0, lift=-0.1), ValueError, r"lift must be a finite number >= 0.0 m"),
     ("initial.lift big", lambda: suitcase_initial_state(P, 1.0, lift=5.0), ValueError, r"lift must be below 0.2\d+ m"),
     ("initial.lifted_wheel", lambda: suitcase_initial_state(P, 1.0, lifted_wheel="up"), ValueError, r"lifted_wheel must be one of"),
+    # a case inside the bounds that double precision cannot compute (l = 1e-300) blames params, not x0
+    ("initial.params non-finite", lambda: suitcase_initial_state(tiny(), 1.0), ValueError, r"^params give a non-finite initial state"),
+    ("sim.params non-finite", lambda: simulate_suitcase(tiny(), 0.1), ValueError, r"^params give a non-finite initial state"),
     # simulate_suitcase
     ("sim.params", lambda: simulate_suitcase("cabin", 1.0), TypeError, r"params must be a SuitcaseParams"),
     ("sim.t_end 0", sim(t_end=0.0), ValueError, r"t_end must be a finite number in \(0.0, 3600.0\] s"),
@@ -96,6 +124,14 @@ ROWS = [
     ("sim.record_every 0", sim(record_every=0), ValueError, r"record_every must be an integer >= 1"),
     ("sim.record_every 1.5", sim(record_every=1.5), TypeError, r"record_every must be an integer >= 1"),
     ("sim.max_events 0", sim(max_events=0), ValueError, r"max_events must be an integer >= 1"),
+    ("sim.max_events huge", sim(max_events=10**12), ValueError,
+     r"^max_events must be an integer >= 1 and <= 1000000 \(MAX_EVENTS, a 24 MB event buffer\), got 1000000000000"),
+    ("sim.max_events np huge", sim(max_events=np.int64(10**7)), ValueError, r"^max_events must be an integer >= 1 and <= 1000000"),
+    ("sim.dt tiny", sim(t_end=1.0, dt=1e-9, record_every=10**9), ValueError,
+     r"^t_end / dt must be at most 1e\+07 steps \(MAX_STEPS\), got t_end = 1.0 s / dt = 1e-09 s = 1e\+09 steps"),
+    ("sim.t_end long dt small", sim(t_end=3600.0, dt=1e-4), ValueError, r"^t_end / dt must be at most 1e\+07 steps"),
+    ("sim.records", sim(t_end=3600.0, dt=5e-4), ValueError,
+     r"^t_end / \(dt \* record_every\) must be at most 4e\+06 recorded rows \(MAX_RECORDS\), got 7.2e\+06"),
     ("sim.x0 shape", sim(x0=np.zeros(3)), ValueError, r"x0 must be a finite array of shape \(11,\)"),
     ("sim.x0 nan", sim(x0=np.full(11, NAN)), ValueError, r"x0 must be a finite array"),
     ("sim.obstacle type", sim(obstacle=0.02), TypeError, r"obstacle must be a SuitcaseObstacle or None"),
@@ -138,6 +174,8 @@ ROWS = [
     ("env.control_dt 0", make(control_dt=0.0), ValueError, r"control_dt must be a finite number > 0.0"),
     ("env.control_dt str", make(control_dt="0.05"), TypeError, r"control_dt must be a number"),
     ("env.control_dt big", make(control_dt=1.0), ValueError, r"control_dt / substeps must be <= 0.025 s"),
+    ("env.control_dt tiny", make(control_dt=1e-320), ValueError, r"^control_dt must be a finite number >= 0.0001 s"),
+    ("env.control_dt 5e-5", make(control_dt=5e-5), ValueError, r"^control_dt must be a finite number >= 0.0001 s \(10 kHz at most\)"),
     ("env.substeps 0", make(substeps=0), ValueError, r"substeps must be an integer >= 1"),
     ("env.substeps 2.5", make(substeps=2.5), TypeError, r"substeps must be an integer"),
     ("env.substeps bool", make(substeps=True), TypeError, r"substeps must be an integer"),
@@ -278,3 +316,46 @@ def test_simulate_suitcase_record_every_keeps_the_last_state():
     sparse = simulate_suitcase(P, 0.05, speed=1.0, record_every=7)
     assert len(sparse.t) == 1 + 50 // 7 + 1 and sparse.t[-1] == pytest.approx(0.05)
     np.testing.assert_array_equal(sparse.state[-1], full.state[-1])
+
+
+def _top_cases():
+    """Every bound of SuitcaseParams at its limit (the rest default or adjusted to stay consistent)."""
+    return {"m": P.replace(m=1e3), "l": P.replace(l=1e3), "H": P.replace(l=1e3, H=999.0), "b": P.replace(b=10.0),
+            "f": P.replace(f=10.0), "-f": P.replace(f=-10.0), "theta": P.replace(theta_x=1e4, theta_y=1e4, theta_z=1e4),
+            "wheel_radius": P.replace(wheel_radius=1.0), "g": P.replace(g=100.0), "settle_speed": P.replace(settle_speed=1.0),
+            "baumgarte": P.replace(baumgarte_p=1e8, baumgarte_d=1e4),
+            "numpy scalars": P.replace(m=np.float32(20.0), l=np.int64(1), g=np.float64(9.81)),
+            "all": SuitcaseParams(m=1e3, l=1e3, H=999.0, b=10.0, e=999.0, f=10.0, theta_x=1e4, theta_y=1e4, theta_z=1e4,
+                                  wheel_radius=1.0, g=100.0, settle_speed=1.0, baumgarte_p=1e8, baumgarte_d=1e4)}
+
+
+@pytest.mark.parametrize("name", list(_top_cases()))
+def test_params_at_their_upper_bounds_are_accepted_and_computable(name):
+    from trailer_gym.suitcase.simulation import max_step
+
+    params = _top_cases()[name]
+    assert np.all(np.isfinite(suitcase_initial_state(params, 1.0)))
+    res = simulate_suitcase(params, 0.02, dt=min(1e-3, max_step(params)))
+    assert res.status in ("ok", "rolled_over") and np.all(np.isfinite(res.state))
+
+
+def test_step_record_and_event_caps_include_their_limits(monkeypatch):
+    from trailer_gym.suitcase import simulation
+
+    assert simulate_suitcase(P, 0.01, max_events=np.int64(10**6)).ok  # MAX_EVENTS itself (24 MB), a NumPy integer
+    monkeypatch.setattr(simulation, "MAX_STEPS", 10)
+    assert len(simulate_suitcase(P, 0.01, dt=1e-3).t) == 11  # 10 steps: the cap itself
+    with pytest.raises(ValueError, match=r"^t_end / dt must be at most 1e\+01 steps"):
+        simulate_suitcase(P, 0.011, dt=1e-3)
+    monkeypatch.setattr(simulation, "MAX_STEPS", 10**7)
+    monkeypatch.setattr(simulation, "MAX_RECORDS", 4)
+    assert len(simulate_suitcase(P, 0.01, dt=1e-3, record_every=4).t) == 4  # start, steps 4 and 8, the last
+    with pytest.raises(ValueError, match=r"^t_end / \(dt \* record_every\) must be at most 4e\+00 recorded rows"):
+        simulate_suitcase(P, 0.01, dt=1e-3, record_every=3)
+
+
+def test_shortest_control_dt_is_accepted():
+    env = gym.make(SUITCASE, control_dt=1e-4)
+    assert env.metadata["render_fps"] == 10000
+    env.reset(seed=0)
+    env.step(np.zeros(1, np.float32))

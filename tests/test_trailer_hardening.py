@@ -123,6 +123,31 @@ BAD_INPUTS = [  # (call, exception, words the message must contain)
                           vehicle=RIGID), ValueError, "needs a compliant hitch"),
     (lambda: TrailerTaskConfig(vehicle=TrailerParams(k1=1e9)), ValueError, "vehicle: control_dt / substeps"),
 ]
+S, D = "trailer_gym/TrailerSpeed-v0", "trailer_gym/TrailerHitchDamper-v0"
+# config ranges refused at gym.make (10 km/s, 1e308 weights, a damper stiffer than the RK4 step, ...)
+BAD_CONFIGS = [  # (env id, kwargs, exception, regex the message must match)
+    (S, dict(desired_speed=(1e4, 1e4)), ValueError, r"desired_speed must lie in \[min_speed, 60.0\]"),
+    (S, dict(desired_speed=(20.0, 61.0)), ValueError, r"desired_speed must lie in \[min_speed, 60.0\]"),
+    (D, dict(desired_speed=1e300), ValueError, r"desired_speed must lie in \[min_speed, 60.0\]"),
+    (S, dict(w_roll=1e308), ValueError, r"w_roll must be a finite number in \[0.0, 1000000.0\]"),
+    (S, dict(w_progress=1e308), ValueError, r"w_progress must be a finite number in \[0.0, 1000000.0\]"),
+    (S, dict(w_effort=1e308), ValueError, r"w_effort must be a finite number in \[0.0, 1000000.0\]"),
+    (D, dict(w_hitch_force=math.inf), ValueError, r"w_hitch_force must be a finite number in \[0.0, 1000000.0\]"),
+    (S, dict(termination_penalty=1e308), ValueError,
+     r"termination_penalty must be a finite number in \[0.0, 1000000.0\]"),
+    (S, dict(max_accel=1e300), ValueError, r"max_accel must be a finite number in \[0.01, 100.0\] m/s\^2"),
+    (S, dict(max_brake=1e-300), ValueError, r"max_brake must be a finite number in \[0.01, 100.0\] m/s\^2"),
+    (S, dict(speed_margin=1e300), ValueError, r"speed_margin must be a finite number in \[0.0, 40.0\] m/s"),
+    (D, dict(c1_max=1e7), ValueError, r"c1_max \(vehicle\): control_dt / substeps .* c1 = c1_max = 1e\+07"),
+    (D, dict(c1_max=2e9), ValueError, r"c1_max must be a finite number in \(0.0, 1000000000.0\]"),
+    (S, dict(obstacle_distance=(-10.0, -5.0)), ValueError, r"obstacle_distance must lie in \[0, 10000\] m"),
+    (D, dict(obstacle_distance=(1e5, 1e6)), ValueError, r"obstacle_distance must lie in \[0, 10000\] m"),
+    (S, dict(load_height=(1.0, 1e3)), ValueError, r"load_height must lie in \(-h, 100\] = \(-0.5, 100\] m"),
+    (S, dict(load_height=-0.45, domain_randomization=True), ValueError,
+     r"load_height must lie in \(-h, 100\] = \(-0.3, 100\] m \(h: the lowest h domain_randomization draws"),
+    (S, dict(control_dt=1e-320), ValueError, r"control_dt must be a finite number >= 0.0001 s"),
+    (D, dict(control_dt=0.0), ValueError, r"control_dt must be a finite number >= 0.0001 s"),
+]
 RESET_OPTIONS = [
     (dict(d0=math.nan), ValueError, "option d0"),
     (dict(d0=0.7), ValueError, "option d0"),
@@ -138,6 +163,9 @@ RESET_OPTIONS = [
     (dict(vehicle=TrailerParams(k1=1e9)), ValueError, "option vehicle: control_dt / substeps"),  # RK4 unstable
     (dict(vehicle=TrailerParams(), load_height=1.0), ValueError, "vehicle and load_height exclude each other"),
     (dict(speed=20.0), ValueError, "unknown reset option"),
+    (dict(v_des=1e6), ValueError, r"option v_des must be a finite number in \[5.0, 60.0\] m/s"),
+    (dict(distance=1e5), ValueError, r"option distance must be a finite number in \[0.0, 10000.0\] m"),
+    (dict(load_height=1e3), ValueError, r"option load_height must be a finite number in \(-0.5, 100.0\] m"),
 ]
 
 
@@ -162,3 +190,58 @@ def test_a_damper_env_refuses_a_rigid_hitch_as_a_reset_option(vector):
     with pytest.raises(ValueError, match="option vehicle: the damper task needs a compliant hitch"):
         env.reset(seed=0, options={"vehicle": RIGID})
     gym.make("trailer_gym/TrailerSpeed-v0").reset(seed=0, options={"vehicle": RIGID})  # the speed task tows one
+
+
+@pytest.mark.parametrize("env_id, kwargs, exc, words", BAD_CONFIGS,
+                         ids=[f"{e.split('/')[1]}-{sorted(k)}" for e, k, _, _ in BAD_CONFIGS])
+def test_bad_config_is_refused_at_make_naming_the_field_and_range(env_id, kwargs, exc, words):
+    with pytest.raises(exc, match=words):
+        gym.make(env_id, **kwargs)
+
+
+def test_the_largest_allowed_config_keeps_every_reward_bound_finite():
+    """The upper ends of the new ranges together: reward_bounds() (the env spec's table) stays finite."""
+    top = dict(max_accel=100.0, max_brake=0.01, speed_margin=40.0, termination_penalty=1e6,
+               **{f"w_{t}": 1e6 for t in REWARD_TERMS[:-1]})
+    for control in ("speed", "damper"):
+        bounds = TrailerTaskConfig(control=control, **top).reward_bounds()
+        assert all(math.isfinite(x) for pair in bounds.values() for x in pair), bounds
+
+
+NOT_A_DICT = [5, "ab", [("v0", 20.0)]]
+
+
+@pytest.mark.parametrize("vector", [False, True])
+@pytest.mark.parametrize("options", NOT_A_DICT, ids=[type(o).__name__ for o in NOT_A_DICT])
+def test_reset_options_must_be_a_dict(options, vector):
+    env = gym.make_vec(S, 2, vectorization_mode="vector_entry_point") if vector else gym.make(S)
+    with pytest.raises(TypeError, match=r"reset options must be a dict or None, got .*\(" + type(options).__name__):
+        env.reset(seed=0, options=options)
+
+
+SEED_IDS = ["trailer_gym/TrailerSpeed-v0", "trailer_gym/TrailerHitchDamper-v0", "trailer_gym/TrailerSpeedRealistic-v0",
+            "trailer_gym/TrailerHitchDamperRealistic-v0", "trailer_gym/SuitcaseSpeed-v0",
+            "trailer_gym/SuitcaseSpeedRealistic-v0"]
+
+
+@pytest.mark.parametrize("env_id", SEED_IDS)
+def test_numpy_integer_seeds_draw_the_same_episode_as_python_ints(env_id):
+    single = gym.make(env_id)
+    _, info = single.reset(seed=np.int64(3))
+    assert info == single.reset(seed=3)[1]
+    vec = gym.make_vec(env_id, 2, vectorization_mode="vector_entry_point")
+    obs_np, _ = vec.reset(seed=[np.int64(3), np.uint8(4)])
+    obs_py, _ = vec.reset(seed=[3, 4])
+    np.testing.assert_array_equal(obs_np, obs_py)
+    with pytest.raises(TypeError, match=r"seed\[1\] must be an integer >= 0"):
+        vec.reset(seed=[3, np.float64(4.0)])
+
+
+@pytest.mark.parametrize("vector", [False, True])
+@pytest.mark.parametrize("env_id", [S, "trailer_gym/SuitcaseSpeed-v0"])
+def test_a_ragged_action_names_action(env_id, vector):
+    env = gym.make_vec(env_id, 2, vectorization_mode="vector_entry_point") if vector else gym.make(env_id)
+    env.reset(seed=0)
+    shape = r"\(2, 1\)" if vector else r"\(1,\)"
+    with pytest.raises(ValueError, match=r"action must have shape " + shape + r" \(a ragged nested sequence"):
+        env.step([[1.0], [2.0, 3.0]])

@@ -100,3 +100,23 @@ def _is_numpy_bool(value) -> bool:
     import numpy as np
 
     return isinstance(value, np.bool_)
+
+
+def real_type(name: str, value, allowed: str = "a real number") -> float:
+    """``value`` as a float if it is a real number (Python or NumPy, not a bool), else TypeError.
+
+    Only the kind is checked (NaN and inf pass): for values whose range is checked where they are
+    used, e.g. the fields of a frozen record that several simulators share with different ranges.
+    """
+    import numbers
+
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or _is_numpy_bool(value):
+        raise TypeError(f"{name} must be {allowed}, got {value!r} ({type(value).__name__})")
+    return float(value)
+
+
+def instance(name: str, value, cls: type) -> object:
+    """``value`` if it is an instance of ``cls``, else TypeError "<name> must be a <cls>, got <type>"."""
+    if not isinstance(value, cls):
+        raise TypeError(f"{name} must be a {cls.__name__}, got {value!r} ({type(value).__name__})")
+    return value

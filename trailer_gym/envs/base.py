@@ -55,13 +55,17 @@ def check_action(action: Any, space: gym.spaces.Box, batch: int | None = None) -
 
     Real numbers only (floats or ints of any precision): a complex number, a bool, a string or an
     object array is a TypeError (NumPy would silently take 1j's real part or True as 1.0); a wrong
-    shape or a non-finite entry a ValueError."""
-    raw = np.asarray(action)
+    shape (a ragged nested list included) or a non-finite entry a ValueError."""
+    shape = space.shape if batch is None else (batch, *space.shape)
+    try:
+        raw = np.asarray(action)
+    except ValueError:  # NumPy's "inhomogeneous shape" of a ragged nested list, which names no argument
+        raise ValueError(f"action must have shape {shape} (a ragged nested sequence has none), "
+                         f"got {action!r}") from None
     if raw.dtype.kind not in "fiu":
         raise TypeError(f"action must be real numbers (a float or int array of shape {space.shape}), got "
                         f"{action!r} of dtype {raw.dtype}")
     arr = raw.astype(np.float64)
-    shape = space.shape if batch is None else (batch, *space.shape)
     if arr.shape != shape and not (batch is None and arr.size == 1 and space.shape == (1,)):
         raise ValueError(f"action must have shape {shape}, got {arr.shape}")
     arr = arr.reshape(shape)
@@ -84,8 +88,7 @@ class TaskEnv(gym.Env):
         self.metadata = {**self.metadata, "render_fps": round(1 / config.control_dt)}
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        _check_seed("seed", seed)
-        super().reset(seed=seed)
+        super().reset(seed=_check_seed("seed", seed))  # gymnasium takes Python ints only: np.int64(3) -> 3
         self.task.reset_members([0], [self.np_random], [options])
         self._has_reset = True
         return self.task.observe()[0], self._info()
@@ -213,8 +216,7 @@ class TaskVectorEnv(gym.vector.VectorEnv):
         for name, values in (("seeds", seeds), ("options", options)):
             if len(values) != self.num_envs:
                 raise ValueError(f"{name} must hold num_envs = {self.num_envs} entries, got {len(values)}")
-        for i, s in enumerate(seeds):
-            _check_seed(f"seed[{i}]", s)
+        seeds = [_check_seed(f"seed[{i}]", s) for i, s in enumerate(seeds)]  # Python ints for gymnasium's seeding
         self._redraw(range(self.num_envs), seeds, options)
         self._needs_reset[:] = False
         return self.task.observe(), _with_masks(self.task.infos())
@@ -265,9 +267,9 @@ def _with_masks(infos: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     return {**infos, **{"_" + key: np.ones(n, dtype=bool) for key in infos}}
 
 
-def _check_seed(name: str, seed) -> None:
-    if seed is not None:
-        integer(name, seed, 0)
+def _check_seed(name: str, seed) -> int | None:
+    """``seed`` as a Python int (a NumPy integer converted: gymnasium's seeding refuses np.int64) or None."""
+    return None if seed is None else integer(name, seed, 0)
 
 
 def _item(value):

@@ -114,7 +114,7 @@ class SuitcaseSpeedEnv(TaskEnv):
 
     Every field of `SuitcaseTaskConfig`: `obs_mode` ("full" or "sensors"), `vehicle` (SuitcaseParams),
     `desired_speed` (within [min_speed, 5] m/s), `obstacle_diameter` (within (0, 1.5 wheel_radius] m),
-    `obstacle_distance` (>= 0 m) (each a (low, high) pair or one number), `control_dt` (> 0 s),
+    `obstacle_distance` (>= 0 m) (each a (low, high) pair or one number), `control_dt` (>= 1e-4 s),
     `substeps` (an integer >= 1, with control_dt / substeps <= `simulate_suitcase`'s step limit
     `max_step(vehicle)`, 25 ms for the default case), `max_accel`, `max_brake`, `min_speed`,
     `roll_ref`, `yaw_rate_ref` (> 0), `speed_margin`, reward weights, `termination_penalty` (>= 0),

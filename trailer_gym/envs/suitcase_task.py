@@ -72,6 +72,9 @@ class SuitcaseTaskConfig:
             raise TypeError(f"vehicle must be a SuitcaseParams, got {type(self.vehicle).__name__}")
         for name in ("control_dt", "max_accel", "max_brake", "min_speed", "roll_ref", "yaw_rate_ref"):
             real(name, getattr(self, name), 0.0, None, low_open=True)
+        # 1e-4 s: 10 kHz, past any walker's pace control (as the trailer env's MIN_CONTROL_DT); keeps
+        # render_fps = round(1 / control_dt) finite (1e-320 s overflowed in envs/base.py _setup)
+        real("control_dt", self.control_dt, 1e-4, None, unit="s (10 kHz at most)")
         for name in ("speed_margin", "termination_penalty", "w_progress", "w_roll", "w_yaw_rate", "w_effort"):
             real(name, getattr(self, name), 0.0, None)
         integer("substeps", self.substeps, 1)

@@ -97,9 +97,9 @@ class TrailerSpeedEnv(TaskEnv):
 
     Rectilinear motion at v0 = v_des ~ U(15, 27) m/s; an obstacle of diameter d0 ~ U(0.05, 0.25) m
     under the left or right wheel (equal odds) after the wheel has travelled U(5, 20) m. All drawn
-    from `reset(seed=...)`; `reset(options={...})` fixes any of `v0, v_des, d0, side, distance,
-    load_height, vehicle` (a TrailerParams) or adds `perturbation` (initial_state keywords, e.g.
-    `{"phi": 0.05}`).
+    from `reset(seed=...)`; `reset(options={...})` (a dict or None) fixes any of `v0, v_des` (v_des
+    in [min_speed, 60] m/s), `d0, side, distance, load_height, vehicle` (a TrailerParams) or adds
+    `perturbation` (initial_state keywords, e.g. `{"phi": 0.05}`).
 
     ## Episode end
 
@@ -113,12 +113,16 @@ class TrailerSpeedEnv(TaskEnv):
 
     `gym.make("trailer_gym/TrailerSpeed-v0", **kwargs)` accepts every field of
     `TrailerTaskConfig` except `control` (unknown names raise TypeError): `obs_mode` ("full" or
-    "sensors"), `vehicle` (TrailerParams), `load_height`, `desired_speed`, `obstacle_diameter`,
-    `obstacle_distance` ((low, high) in SI units), `domain_randomization` (draw mass, geometry,
-    suspension, hitch stiffness and tyre from the realistic ranges of docs/model.md; a rigid hitch
-    stays rigid), `control_dt` (0.05 s), `substeps` (20 RK4 steps; refused above the RK4 stability
-    limit at `min_speed`), `max_accel`, `max_brake`, `min_speed`, `speed_margin`, the limits
-    (`roll_limit`, `yaw_limit`, `pitch_limit` in rad, `hitch_limit` in m) and the reward weights.
+    "sensors"), `vehicle` (TrailerParams), `load_height` (within (-h, 100] m; h the lowest drawn
+    under `domain_randomization`), `desired_speed` (within [min_speed, 60] m/s, `MAX_DESIRED_SPEED`),
+    `obstacle_diameter`, `obstacle_distance` (within [0, 1e4] m) ((low, high) in SI units),
+    `domain_randomization` (draw mass, geometry, suspension, hitch stiffness and tyre from the
+    realistic ranges of docs/model.md; a rigid hitch stays rigid), `control_dt` (0.05 s; >= 1e-4 s),
+    `substeps` (20 RK4 steps; refused above the RK4 stability limit at `min_speed`, the damper task's
+    at both `c1_min` and `c1_max`), `max_accel`, `max_brake` (within [0.01, 100] m/s^2), `min_speed`,
+    `speed_margin` (within [0, 40] m/s: the top speed stays <= 100 m/s), the limits (`roll_limit`,
+    `yaw_limit`, `pitch_limit` in rad, `hitch_limit` in m) and the reward weights and
+    `termination_penalty` (within [0, 1e6], `MAX_WEIGHT`: every reward bound stays finite).
     Every value is checked where it enters: a wrong type raises TypeError and a value out of range
     ValueError, each naming the argument and its allowed range. `help(env.unwrapped.config)` lists
     the fields with their defaults.

@@ -23,7 +23,7 @@ from trailer_gym.trailer import kernel as core
 from trailer_gym.trailer.road import NO_OBSTACLE, Obstacle
 from trailer_gym.trailer.params import PARAM_NAMES, TrailerParams
 from trailer_gym.trailer.simulation import initial_state, resolved_speed
-from trailer_gym.trailer.vehicles import random_vehicle
+from trailer_gym.trailer.vehicles import VEHICLE_RANGES, random_vehicle
 
 REWARD_TERMS = ("progress", "roll", "yaw_rate", "hitch", "load_transfer", "hitch_force", "effort", "termination")
 T = enum.IntEnum("RewardTerm", REWARD_TERMS, start=0)  # column of each term in the kernel's terms array
@@ -39,6 +39,26 @@ PENALTY_CAP = 25.0  # each quadratic penalty saturates at 25 reference units squ
 CAUSES = ("",) + core.STATUS_NAMES[1:]  # termination causes by kernel status
 MAX_REDRAWS = 1000  # roadworthy vehicle draws before giving up (about half the realistic draws pass)
 EPISODE_STEPS = 800  # 40 s at the default 20 Hz (the registered time limit)
+# Ranges of the config fields beyond "positive" (each checked in TrailerTaskConfig.__post_init__):
+# the top of analysis.unstable_speed_range's default scan, above the 25-40 m/s critical speeds of real
+# combinations (docs/model.md#realistic-parameter-ranges); also bounds the v_des reset option
+MAX_DESIRED_SPEED = 60.0  # [m/s]
+# the top towing speed v_des + speed_margin then stays <= 100 m/s, the highest speed the simulator's step
+# control considers (trailer_gym.trailer.simulation.resolved_speed, params.MAX_SPEED)
+MAX_SPEED_MARGIN = 40.0  # [m/s]
+# max_accel and max_brake: 100 m/s^2 (~10 g) is past any tyre's grip; 0.01 m/s^2 keeps the effort bound's
+# (max_accel / max_brake)^2 <= 1e8, so reward_bounds() stays finite
+ACCEL_RANGE = (0.01, 100.0)  # [m/s^2]
+# reward weights and termination_penalty: 1e4 x the largest default (100); with the bounds above every
+# reward term and reward_bounds() stay finite (the speed task's progress bound is also bounded by min_speed,
+# which the RK4 check keeps away from 0)
+MAX_WEIGHT = 1e6
+# 10 kHz, past any actuator's bandwidth; keeps render_fps = 1 / control_dt and the step control's
+# resolved_speed(vehicle, control_dt / substeps) finite (1e-320 s overflowed there)
+MIN_CONTROL_DT = 1e-4  # [s]
+MAX_OBSTACLE_DISTANCE = 1e4  # [m] past the 4 km a default episode (40 s) covers at the top speed of 100 m/s
+MAX_LOAD_HEIGHT = 100.0  # [m] TrailerParams.f's upper bound (trailer_gym/trailer/params.py)
+MAX_C1 = 1e9  # [N s/m] TrailerParams.c1's upper bound: c1_max is applied as the vehicle's c1
 
 
 @dataclass(frozen=True)
@@ -100,38 +120,64 @@ class TrailerTaskConfig:
         for name in ("load_height", "desired_speed", "obstacle_diameter", "obstacle_distance"):
             if not isinstance(getattr(self, name), Range):
                 raise TypeError(f"{name} must be a Range(low, high), got {getattr(self, name)!r}")
-        for name in ("control_dt", "max_accel", "max_brake", "min_speed", "tyre_radius", "roll_ref", "yaw_rate_ref",
-                     "hitch_ref", "hitch_force_ref", "hitch_limit"):
+        for name in ("min_speed", "tyre_radius", "roll_ref", "yaw_rate_ref", "hitch_ref", "hitch_force_ref",
+                     "hitch_limit"):
             real(name, getattr(self, name), 0.0, low_open=True)
+        real("control_dt", self.control_dt, MIN_CONTROL_DT, unit="s")
+        for name in ("max_accel", "max_brake"):
+            real(name, getattr(self, name), *ACCEL_RANGE, unit="m/s^2")
         for name in ("roll_limit", "yaw_limit", "pitch_limit"):
             real(name, getattr(self, name), 0.0, math.pi / 2, low_open=True, unit="rad")
-        for name in ("speed_margin", "c1_min", "termination_penalty") + tuple(f"w_{t}" for t in REWARD_TERMS[:-1]):
-            real(name, getattr(self, name), 0.0)
-        real("c1_max", self.c1_max, self.c1_min, low_open=True, unit="N s/m (above c1_min)")
+        real("speed_margin", self.speed_margin, 0.0, MAX_SPEED_MARGIN, unit="m/s")
+        real("c1_min", self.c1_min, 0.0, unit="N s/m")
+        for name in ("termination_penalty",) + tuple(f"w_{t}" for t in REWARD_TERMS[:-1]):
+            real(name, getattr(self, name), 0.0, MAX_WEIGHT)
+        real("c1_max", self.c1_max, self.c1_min, MAX_C1, low_open=True, unit="N s/m (above c1_min)")
         integer("substeps", self.substeps, 1, 10_000)
         real("sensor_noise", self.sensor_noise, 0.0, 100.0, unit="(multiple of SENSOR_NOISE)")
         real("actuator_lag", self.actuator_lag, 0.0, 10.0, unit="s")
-        if self.desired_speed.low < self.min_speed:
-            raise ValueError(f"desired_speed must stay >= min_speed = {self.min_speed} m/s, got {self.desired_speed}")
+        if not (self.min_speed <= self.desired_speed.low and self.desired_speed.high <= MAX_DESIRED_SPEED):
+            raise ValueError(f"desired_speed must lie in [min_speed, {MAX_DESIRED_SPEED}] = [{self.min_speed}, "
+                             f"{MAX_DESIRED_SPEED}] m/s, got {self.desired_speed}")
+        if not (self.obstacle_distance.low >= 0 and self.obstacle_distance.high <= MAX_OBSTACLE_DISTANCE):
+            raise ValueError(f"obstacle_distance must lie in [0, {MAX_OBSTACLE_DISTANCE:g}] m, got "
+                             f"{self.obstacle_distance}")
         if not (self.obstacle_diameter.low >= 0 and self.obstacle_diameter.high < 2 * self.tyre_radius):
             raise ValueError(f"obstacle_diameter must lie in [0, 2 tyre_radius) = [0, {2 * self.tyre_radius}) m "
                              f"(0: no obstacle), got {self.obstacle_diameter}")
-        if self.load_height.low <= -self.vehicle.h:
-            raise ValueError(f"load_height must stay above -h = {-self.vehicle.h} m, got {self.load_height}")
+        # the load height f is the vehicle's: TrailerParams.f in (-h, 100] (the centre of mass above the road);
+        # with domain_randomization h is drawn per episode, so the lowest drawn h counts
+        if self.domain_randomization:
+            lowest_h, whose = VEHICLE_RANGES["h"][0], "the lowest h domain_randomization draws"
+        else:
+            lowest_h, whose = self.vehicle.h, "the vehicle's h"
+        if not (self.load_height.low > -lowest_h and self.load_height.high <= MAX_LOAD_HEIGHT):
+            raise ValueError(f"load_height must lie in (-h, {MAX_LOAD_HEIGHT:g}] = ({-lowest_h}, {MAX_LOAD_HEIGHT:g}] "
+                             f"m (h: {whose}; the centre of mass stays above the road), got {self.load_height}")
         self.check_vehicle(self.vehicle)
 
     def check_vehicle(self, vehicle: TrailerParams, name: str = "vehicle") -> None:
         """Refuse a vehicle this task cannot simulate: a rigid hitch where the action sets the hitch damper
-        (there is none to set), or one whose RK4 substep would be unstable at the lowest reachable speed."""
+        (there is none to set), or one whose RK4 substep would be unstable at the lowest reachable speed.
+        The damper task replaces the vehicle's c1 by the action's setting in [c1_min, c1_max], so it checks
+        both ends (a stiff damper is a stiff mode: c1_max = 1e7 N s/m diverged within 22 steps)."""
         if self.control == "damper" and vehicle.rigid_hitch:
             raise ValueError(f"{name}: the damper task needs a compliant hitch (k1 finite), got k1 = {vehicle.k1}")
         lowest = self.min_speed if self.control == "speed" else self.desired_speed.low
-        limit = rk4_stable_dt(vehicle, lowest)
-        if self.substep_dt > limit:
-            raise ValueError(f"{name}: control_dt / substeps = {self.control_dt} / {self.substeps} = "
-                             f"{self.substep_dt:.4g} s exceeds the RK4 stability limit {limit:.4g} s of the vehicle at "
-                             f"its lowest reachable speed {lowest} m/s (analysis.rk4_stable_dt): raise substeps to at "
-                             f"least {math.ceil(self.control_dt / limit)} or lower control_dt")
+        if self.control == "speed":
+            settings = [(name, vehicle, "")]
+        else:
+            settings = [(name, vehicle.replace(c1=self.c1_min), f" with c1 = c1_min = {self.c1_min:g} N s/m"),
+                        (f"c1_max ({name})", vehicle.replace(c1=self.c1_max),
+                         f" with c1 = c1_max = {self.c1_max:g} N s/m (the damper at action +1)")]
+        for label, setting, damper in settings:
+            limit = rk4_stable_dt(setting, lowest)
+            if self.substep_dt > limit:
+                fix = " or lower c1_max" if label.startswith("c1_max") else ""
+                raise ValueError(f"{label}: control_dt / substeps = {self.control_dt} / {self.substeps} = "
+                                 f"{self.substep_dt:.4g} s exceeds the RK4 stability limit {limit:.4g} s of the vehicle"
+                                 f"{damper} at its lowest reachable speed {lowest} m/s (analysis.rk4_stable_dt): raise "
+                                 f"substeps to at least {math.ceil(self.control_dt / limit)}, lower control_dt{fix}")
 
     def reward_bounds(self) -> dict[str, tuple[float, float]]:
         """Per-step bounds of each reward term and of the total (the env spec's Rewards table)."""
@@ -289,11 +335,13 @@ class TrailerTask:
 
     def _draw_episode(self, i: int, rng: np.random.Generator, options: dict | None) -> None:
         cfg = self.config
+        if options is not None and not isinstance(options, dict):  # a list of pairs or a str is no options dict
+            raise TypeError(f"reset options must be a dict or None, got {options!r} ({type(options).__name__})")
         opts = dict(options or {})
         unknown = set(opts) - {"v0", "v_des", "d0", "side", "distance", "load_height", "vehicle", "perturbation"}
         if unknown:
-            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; allowed: v0, v_des, d0, side, distance, "
-                             "load_height, vehicle, perturbation")
+            raise ValueError(f"unknown reset option(s) {sorted(map(str, unknown))}; allowed: v0, v_des, d0, side, "
+                             "distance, load_height, vehicle, perturbation")
         # draw everything in a fixed order so that options do not shift the random stream
         vehicle = random_vehicle(rng, cfg.vehicle) if cfg.domain_randomization else cfg.vehicle
         f = cfg.load_height.sample(rng)
@@ -310,14 +358,16 @@ class TrailerTask:
                 raise ValueError("options vehicle and load_height exclude each other: the vehicle's f is its load "
                                  "height (give vehicle.replace(f=...))")
             cfg.check_vehicle(opts["vehicle"], "option vehicle")
-        f = real("option load_height", opts.get("load_height", f), -vehicle.h, low_open=True, unit="m (above -h)")
+        f = real("option load_height", opts.get("load_height", f), -vehicle.h, MAX_LOAD_HEIGHT, low_open=True,
+                 unit="m (above -h)")
         vehicle = opts.get("vehicle", vehicle.replace(f=f))
-        v_des = real("option v_des", opts.get("v_des", v_des), cfg.min_speed, unit="m/s (>= min_speed)")
+        v_des = real("option v_des", opts.get("v_des", v_des), cfg.min_speed, MAX_DESIRED_SPEED,
+                     unit="m/s ([min_speed, MAX_DESIRED_SPEED])")
         v0 = real("option v0", opts.get("v0", v_des), cfg.min_speed, v_des + cfg.speed_margin,
                   unit="m/s ([min_speed, v_des + speed_margin])")
         d0 = real("option d0", opts.get("d0", d0), 0.0, 2 * cfg.tyre_radius, high_open=True,
                   unit="m ([0, 2 tyre_radius); 0: no obstacle)")
-        distance = real("option distance", opts.get("distance", distance), 0.0, 1e4, unit="m")
+        distance = real("option distance", opts.get("distance", distance), 0.0, MAX_OBSTACLE_DISTANCE, unit="m")
         side = one_of("option side", opts.get("side", side), ("left", "right"))
         perturbation = opts.get("perturbation", {})
         if not isinstance(perturbation, dict) or set(perturbation) - set(PERTURBATION_NAMES):

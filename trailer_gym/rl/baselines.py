@@ -376,6 +376,24 @@ def c1_to_action(task, c1: np.ndarray | float) -> np.ndarray:
     return 2.0 * (np.asarray(c1, dtype=np.float64) - cfg.c1_min) / (cfg.c1_max - cfg.c1_min) - 1.0
 
 
+def constant_c1(name: str, task) -> float:
+    """The c1 of the baseline name ``constant:<c1>`` for ``task``: a damper task's, within its
+    [c1_min, c1_max] (the env clips any other c1 into that range, which the label would misstate)."""
+    from trailer_gym.common.validation import real
+
+    if not is_damper(task):
+        raise ValueError(f"constant:<c1> sets the hitch damper's c1, the action of the damper tasks "
+                         "(TrailerHitchDamper ids); this env's action is an acceleration")
+    cfg, text = task.config, name.split(":", 1)[1]
+    what, unit = "constant:<c1>: c1", "N s/m (the env's c1_min, c1_max)"
+    try:
+        c1 = float(text)
+    except ValueError:  # not a number: "abc", ""
+        raise ValueError(f"{what} must be a finite number in [{float(cfg.c1_min)}, {float(cfg.c1_max)}] {unit}, "
+                         f"got {text!r}") from None
+    return real(what, c1, cfg.c1_min, cfg.c1_max, unit=unit)
+
+
 class ConstantDamper(Constant):
     def __init__(self, task, c1: float, name: str | None = None):
         super().__init__(task, float(c1_to_action(task, c1)), name or f"constant:{c1:g}")
@@ -594,7 +612,7 @@ def make_baseline(name: str, env: Any, env_id: str | None = None) -> Baseline:
     if name == "none":
         return Constant(task, -1.0 if damper else 0.0, "none")
     if name.startswith("constant:"):
-        return ConstantDamper(task, float(name.split(":", 1)[1]))
+        return ConstantDamper(task, constant_c1(name, task))
     if name == "best_constant":
         kwargs = nominal_env_kwargs(task)
         key = (env_id, repr(sorted(kwargs.items())))

@@ -13,6 +13,9 @@ from __future__ import annotations
 
 import argparse
 import ast
+import difflib
+import inspect
+import numbers
 import re
 from pathlib import Path
 from typing import Any
@@ -22,8 +25,10 @@ import numpy as np
 import yaml
 
 import trailer_gym  # noqa: F401  (registers the ids)
+from trailer_gym.common.validation import integer, one_of, real
 from trailer_gym.rl.paths import HYPERPARAMS_DIR
 from trailer_gym.rl.residual_hyperparams import KEYS as RESIDUAL_KEYS
+from trailer_gym.rl.runs import RunError, algo_class
 
 DEFAULT_ENV = "trailer_gym/TrailerSpeed-v0"
 ALGOS = ("ppo", "sac", "td3", "recurrent_ppo", "tqc")  # sb3-contrib: RecurrentPPO (LSTM), TQC
@@ -34,38 +39,99 @@ ZOO_KEYS = {"n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "noise
 # rl-zoo3 keys this trainer does not apply: refused by name rather than silently dropped
 UNAPPLIED_ZOO_KEYS = {"env_wrapper": "wrap the env in its own registered id", "callback": "not supported",
                       "normalize_kwargs": "put the VecNormalize arguments in normalize itself"}
+# algorithm arguments the trainer sets itself (a hyperparameter of that name would clash in cls(...))
+TRAINER_SET_KEYS = {"seed": "--seed", "verbose": "--verbose", "tensorboard_log": "the run folder's tb/",
+                    "env": "--env", "_init_setup_model": "SB3's own"}
+
+
+class ConfigError(RunError, ValueError):
+    """A run's configuration (command line, hyperparameter file or override) is invalid: found before a
+    run or output folder is made. A RunError (train.py / evaluate.py answer it as a usage error, exit 2)
+    and a ValueError (what Python callers caught before)."""
 
 
 def canonical_id(env_id: str) -> str:
-    """Accept ``TrailerSpeed-v0`` for ``trailer_gym/TrailerSpeed-v0``."""
+    """Accept ``TrailerSpeed-v0`` for ``trailer_gym/TrailerSpeed-v0``; an unknown id is a ConfigError
+    listing the nearest registered ones."""
+    if not isinstance(env_id, str):
+        raise ConfigError(f"env id must be a string such as {DEFAULT_ENV!r}, got {env_id!r}")
     if env_id in gym.registry:
         return env_id
     namespaced = f"trailer_gym/{env_id}"
     if namespaced in gym.registry:
         return namespaced
-    raise ValueError(f"unknown env id {env_id!r}")
+    ours = sorted(k for k in gym.registry if k.startswith("trailer_gym/"))
+    near = difflib.get_close_matches(namespaced, ours, n=3) or ours
+    raise ConfigError(f"unknown env id {env_id!r}; trailer_gym ids{' nearest' if len(near) < len(ours) else ''}: "
+                      f"{', '.join(k.split('/')[-1] for k in near)} (or any registered Gymnasium id)")
+
+
+def env_arg(text: str) -> str:
+    """argparse type of ``--env``: the canonical id, else a usage error naming the option."""
+    try:
+        return canonical_id(text)
+    except ConfigError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 # ---------------------------------------------------------------------------------------- hyperparameters
+def parse_override(item: str) -> tuple[str, Any]:
+    """``"key=value"`` -> (key, value parsed as YAML); a ConfigError naming --hyperparams otherwise."""
+    key, eq, value = str(item).partition("=")
+    if not eq or not key.strip():
+        raise ConfigError(f"--hyperparams expects KEY=VALUE (e.g. gamma=0.99), got {item!r}")
+    try:
+        return key.strip(), yaml.safe_load(value)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"--hyperparams {item!r}: the value is not YAML: {' '.join(str(exc).split())}") from None
+
+
+def override_arg(text: str) -> str:
+    """argparse type of each ``--hyperparams`` item: ``KEY=VALUE`` with a YAML value (kept as text,
+    ``parse_overrides`` reads it), else a usage error."""
+    try:
+        parse_override(text)
+    except ConfigError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return text
+
+
 def parse_overrides(items: list[str] | None) -> dict[str, Any]:
     """``["key=value", ...]`` -> {key: value parsed as YAML}."""
-    out: dict[str, Any] = {}
-    for item in items or []:
-        if "=" not in item:
-            raise ValueError(f"--hyperparams expects key=value, got {item!r}")
-        key, value = item.split("=", 1)
-        out[key.strip()] = yaml.safe_load(value)
-    return out
+    return dict(parse_override(item) for item in items or [])
+
+
+def read_hyperparams_file(path: str | Path) -> dict:
+    """A hyperparameter file's table {env id: {key: value}}; a ConfigError naming the file otherwise."""
+    try:
+        with open(path) as fh:
+            table = yaml.safe_load(fh)
+    except OSError as exc:  # missing, a folder, unreadable
+        raise ConfigError(f"hyperparameter file {str(path)!r}: cannot read it ({exc.strerror or exc})") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"hyperparameter file {str(path)!r}: not YAML: {' '.join(str(exc).split())}") from None
+    if not isinstance(table, dict) or not all(isinstance(v, dict) for v in table.values()):
+        raise ConfigError(f"hyperparameter file {str(path)!r}: must map env ids to mappings of hyperparameters "
+                          f"(agents/hyperparams/ppo.yml's format), got {type(table).__name__}")
+    return table
+
+
+def conf_file_arg(text: str) -> str:
+    """argparse type of ``--conf-file``: a readable hyperparameter file, else a usage error."""
+    try:
+        read_hyperparams_file(text)
+    except ConfigError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return text
 
 
 def load_hyperparams(algo: str, env_id: str, overrides: dict[str, Any] | None = None,
                      path: str | Path | None = None) -> dict[str, Any]:
     """The entry of ``env_id`` in ``path`` (default agents/hyperparams/<algo>.yml), updated by ``overrides``."""
     path = Path(path) if path else HYPERPARAMS_DIR / f"{algo}.yml"
-    with open(path) as fh:
-        table = yaml.safe_load(fh)
+    table = read_hyperparams_file(path)
     if env_id not in table:
-        raise KeyError(f"{path} has no entry for {env_id}; known: {sorted(table)}")
+        raise ConfigError(f"hyperparameter file {str(path)!r} has no entry for {env_id}; known: {sorted(table)}")
     hp = dict(table[env_id])
     hp.update(overrides or {})
     return hp
@@ -75,15 +141,93 @@ def check_applied(hp: dict[str, Any], where: str) -> None:
     """Refuse the rl-zoo3 keys that this trainer would otherwise ignore."""
     for key, instead in UNAPPLIED_ZOO_KEYS.items():
         if key in hp:
-            raise ValueError(f"{where}: hyperparameter {key!r} is not applied by trailer_gym's trainer ({instead})")
+            raise ConfigError(f"{where}: hyperparameter {key!r} is not applied by trailer_gym's trainer ({instead})")
 
 
 def frame_stack(hp: dict[str, Any]) -> int:
     """The number of observations the policy sees at once (rl-zoo3's ``frame_stack``; 1 without it)."""
     n = hp.get("frame_stack", 1)
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:  # YAML's 4, not 4.0, "4" or true
-        raise ValueError(f"hyperparameter frame_stack: must be an integer >= 1, got {n!r}")
+        raise ConfigError(f"hyperparameter frame_stack: must be an integer >= 1, got {n!r}")
     return n
+
+
+# ---------------------------------------------------------------------------------------- value checks
+def _number(value: Any) -> Any:
+    """A numeric string as its float: PyYAML reads 3e-4 and 1e6 (no dot) as strings (rl-zoo3's files write
+    ``!!float 1e6`` for that; a ``--hyperparams n_timesteps=1e6`` cannot)."""
+    if isinstance(value, str) and re.fullmatch(r"\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*", value):
+        return float(value)
+    return value
+
+
+def _count(name: str, value: Any, low: int) -> int:
+    """An integer >= low; a whole float (rl-zoo3's ``!!float 1e5``, Ray Tune's quniform) counts, 2.7 does not."""
+    value = _number(value)
+    if isinstance(value, numbers.Real) and not isinstance(value, (bool, numbers.Integral)) and \
+            float(value).is_integer():
+        value = int(value)
+    return integer(name, value, low)
+
+
+def _rate(name: str, value: Any) -> Any:
+    """A finite number > 0 or rl-zoo3's linear schedule ``lin_<start>`` (start finite > 0); kept as given
+    (``split_hyperparams`` turns it into SB3's float or schedule)."""
+    if isinstance(value, str) and value.startswith("lin_"):
+        real(f"{name} (lin_<start>) start", _number(value[4:]), 0.0, low_open=True)
+        return value
+    real(name, _number(value), 0.0, low_open=True)
+    return value
+
+
+# key -> check of its value (returning the value train() uses). Ranges: SB3's argument docs.
+VALUE_CHECKS = {
+    # counts of envs, env steps, samples or passes: integers >= 1
+    **{key: (lambda name, v: _count(name, v, 1))
+       for key in ("n_envs", "n_timesteps", "n_steps", "batch_size", "buffer_size", "n_epochs")},
+    "learning_starts": lambda name, v: _count(name, v, 0),  # 0: learn from the first step
+    "learning_rate": _rate,
+    "clip_range": _rate,  # PPO's clipping epsilon, also a schedule in rl-zoo3
+    "gamma": lambda name, v: real(name, _number(v), 0.0, 1.0, low_open=True),  # a discount: > 1 diverges
+    "gae_lambda": lambda name, v: real(name, _number(v), 0.0, 1.0),  # GAE's lambda (Schulman et al. 2016)
+    "tau": lambda name, v: real(name, _number(v), 0.0, 1.0, low_open=True),  # soft update: 1 = hard copy
+    "noise_std": lambda name, v: real(name, _number(v), 0.0),  # the action noise's std (action units)
+    "noise_type": lambda name, v: one_of(name, v, ("normal", "ornstein-uhlenbeck")),  # split_hyperparams' two
+}
+
+
+def algo_keys(algo: str) -> set[str]:
+    """The hyperparameters ``algo`` takes: its class's keyword arguments (less those the trainer sets),
+    plus the rl-zoo3 / trailer_gym keys the trainer consumes itself (``ZOO_KEYS``)."""
+    params = set(inspect.signature(algo_class(algo).__init__).parameters) - {"self", "policy"}
+    return (params - set(TRAINER_SET_KEYS)) | ZOO_KEYS
+
+
+def check_hyperparams(hp: dict[str, Any], algo: str, where: str) -> dict[str, Any]:
+    """``hp`` with every key known to ``algo`` (``algo_keys``) and the values of ``VALUE_CHECKS`` in
+    range (counts as int); a ConfigError naming the key and its range, or the nearest valid keys, else.
+    Called before a run folder is made."""
+    valid, cls = algo_keys(algo), algo_class(algo).__name__
+    for key in hp:
+        if key in TRAINER_SET_KEYS:
+            raise ConfigError(f"{where}: hyperparameter {key!r} is set by train.py itself ({TRAINER_SET_KEYS[key]})")
+        if key not in valid:
+            near = difflib.get_close_matches(str(key), sorted(valid), n=3)
+            raise ConfigError(f"{where}: unknown hyperparameter {key!r} (neither an argument of {cls} "
+                              f"nor a key train.py reads itself); "
+                              + (f"nearest: {', '.join(near)}" if near else f"valid: {', '.join(sorted(valid))}"))
+    out = dict(hp)
+    for key, check in VALUE_CHECKS.items():
+        if key in out:
+            try:
+                value = check(f"hyperparameter {key}", out[key])
+            except (TypeError, ValueError) as exc:
+                raise ConfigError(f"{where}: {exc}") from None
+            out[key] = value  # counts as int ("1e6" -> 1000000), YAML's "1e-3" strings as float
+    env_kwargs = parse_literal(out.get("env_kwargs") or {})
+    if not isinstance(env_kwargs, dict):
+        raise ConfigError(f"{where}: hyperparameter env_kwargs must be a mapping of env arguments, got {env_kwargs!r}")
+    return out
 
 
 def parse_literal(value: Any) -> Any:

@@ -27,8 +27,8 @@ import trailer_gym  # noqa: F401
 
 from trailer_gym.rl.baselines import BASELINE_NAMES, DEFAULT_BASELINES, KNOWS, is_baseline, is_damper, make_baseline
 from trailer_gym.envs.suitcase_task import OBSERVABLE_NAMES
-from trailer_gym.rl.config import (ALGOS, DefaultsHelpFormatter, canonical_id, frame_stack, non_negative_int,
-                                   parse_literal, positive_int)
+from trailer_gym.rl.config import (ALGOS, ConfigError, DefaultsHelpFormatter, canonical_id, env_arg, frame_stack,
+                                   non_negative_int, parse_literal, positive_int)
 from trailer_gym.rl.metrics import SUCCESS_DEFINITION, Rollout, episode_metrics, still_snaking, write_table
 from trailer_gym.rl.protocol import TEST_SEED
 from trailer_gym.rl.residual import ResidualAction
@@ -187,14 +187,17 @@ def make_controller(spec: str, env, env_id: str, unnormalized: bool = False):
     labelled ``LABEL=...``; anything else is an error listing the valid baseline names."""
 
     label, _, target = spec.partition("=") if "=" in spec and not spec.startswith("constant:") else ("", "", spec)
-    if is_baseline(target):
-        ctl = make_baseline(target, env, env_id)
-    elif not Path(target).exists():
+    if not is_baseline(target) and not Path(target).exists():
         raise RunError(f"--model {spec!r}: neither a baseline ({baseline_help()}) nor an existing run folder or "
                        "model .zip")
-    else:
-        ctl = ModelController(target, unnormalized=unnormalized)
-        ctl.attach(env, env_id)
+    try:
+        if is_baseline(target):
+            ctl = make_baseline(target, env, env_id)
+        else:
+            ctl = ModelController(target, unnormalized=unnormalized)
+            ctl.attach(env, env_id)
+    except ValueError as exc:  # a baseline (a model's residual one) this env refuses, e.g. constant:<c1> off range
+        raise RunError(f"--model {spec!r}: {exc}") from exc
     if label:
         ctl.name = label
     return ctl
@@ -205,6 +208,35 @@ def baseline_help() -> str:
     per_env = "; ".join(f"{k.split('/')[-1]}: {', '.join(v)}" for k, v in DEFAULT_BASELINES.items())
     knows = "; ".join(f"{name}: {KNOWS[name]}" for name in sorted(KNOWS))
     return f"{', '.join(sorted(BASELINE_NAMES))} or constant:<c1 N s/m> (damper); defaults {per_env}; what each knows: {knows}"
+
+
+def check_inputs(env_id: str, specs: list[str], env_kwargs: dict, unnormalized: bool = False) -> dict:
+    """The env (``env_kwargs``) and every controller built once on a one-member vector env, so that a bad
+    --env-kwargs (ConfigError) or --model (RunError) is refused before anything is written. Returns the
+    models by spec, loaded once for the rollouts (a baseline is bound to its env: each rollout builds its own)."""
+    try:
+        venv = gym.make_vec(env_id, num_envs=1, vectorization_mode="vector_entry_point", **env_kwargs)
+    except (TypeError, ValueError, gym.error.Error) as exc:
+        raise ConfigError(f"--env-kwargs {env_kwargs!r}: {exc}" if env_kwargs else f"--env {env_id}: {exc}") from exc
+    try:
+        controllers = {spec: make_controller(spec, venv, env_id, unnormalized) for spec in specs}
+    finally:
+        venv.close()
+    return {spec: ctl for spec, ctl in controllers.items() if isinstance(ctl, ModelController)}
+
+
+def env_kwargs_arg(text: str) -> dict:
+    """argparse type of ``--env-kwargs``: a YAML mapping of env arguments (empty: none), else a usage error."""
+    try:
+        value = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise argparse.ArgumentTypeError(f"not YAML: {' '.join(str(exc).split())}") from None
+    if value is None:
+        return {}
+    if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
+        raise argparse.ArgumentTypeError(f"must be a YAML mapping of env arguments such as '{{obs_mode: sensors}}', "
+                                         f"got {text!r}")
+    return value
 
 
 # ---------------------------------------------------------------------------------------- rollouts
@@ -391,13 +423,20 @@ def evaluate(env_id: str, specs: list[str], episodes: int = 32, seed: int = TEST
     """``unnormalized``: the models were trained without VecNormalize (else their statistics must exist)."""
 
     env_id = canonical_id(env_id)
+    if not specs and env_id not in DEFAULT_BASELINES:
+        raise ConfigError(f"--env {env_id} has no default baselines: name the controllers with --model")
     specs = list(specs) or DEFAULT_BASELINES[env_id]
+    env_kwargs = {} if env_kwargs is None else env_kwargs
+    if not isinstance(env_kwargs, dict) or not all(isinstance(k, str) for k in env_kwargs):
+        raise ConfigError(f"--env-kwargs must map argument names to values, got {env_kwargs!r}")
+    models = check_inputs(env_id, specs, env_kwargs, unnormalized)  # before the output folder is made
     out = Path(out or Path("runs") / "eval" / env_id.split("/")[-1])
     out.mkdir(parents=True, exist_ok=True)
     seeds = list(range(seed, seed + episodes))
     rows, histories, controllers = {}, {}, {}
     for spec in specs:
-        ro, ctl = rollout(env_id, spec, seeds, env_kwargs=env_kwargs, unnormalized=unnormalized)
+        ro, ctl = rollout(env_id, spec, seeds, env_kwargs=env_kwargs, controller=models.get(spec),
+                          unnormalized=unnormalized)
         name = getattr(ctl, "name", spec)
         if name in rows:
             name = f"{name} ({spec})"
@@ -422,14 +461,15 @@ def evaluate(env_id: str, specs: list[str], episodes: int = 32, seed: int = TEST
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description="Evaluate models and baselines on the same held-out episodes.",
                                 formatter_class=DefaultsHelpFormatter)
-    p.add_argument("--env", default="trailer_gym/TrailerSpeed-v0", help="env id (namespace optional)")
+    p.add_argument("--env", type=env_arg, default="trailer_gym/TrailerSpeed-v0", help="env id (namespace optional)")
     p.add_argument("--model", nargs="*", default=[], metavar="PATH|BASELINE|LABEL=PATH",
                    help="run folders, model .zip files or baseline names; baselines: " + baseline_help().replace("%", "%%")
                    + "; none given: the env's defaults")
     p.add_argument("--episodes", type=positive_int, default=32, help="held-out episodes per controller (>= 1)")
     p.add_argument("--seed", type=non_negative_int, default=TEST_SEED, help="first episode seed (>= 0)")
     p.add_argument("--out", default=None, help="output folder; default runs/eval/<env>")
-    p.add_argument("--env-kwargs", default=None, help="YAML dict of env arguments, e.g. '{obs_mode: sensors}'")
+    p.add_argument("--env-kwargs", type=env_kwargs_arg, default=None,
+                   help="YAML dict of env arguments, e.g. '{obs_mode: sensors}'")
     p.add_argument("--no-plots", action="store_true", help="table only")
     p.add_argument("--no-map", action="store_true", help="skip the (v0, d0) success map")
     p.add_argument("--map-grid", default="5x4", help="v0 x d0 cells of the success map")
@@ -450,8 +490,9 @@ def main(argv: list[str] | None = None) -> str:
     except ValueError:
         parser.error(f"argument --map-grid: must be NVxND with integers >= 1, got {args.map_grid!r}")
     try:
-        return evaluate(args.env, args.model, args.episodes, args.seed, args.out,
-                        yaml.safe_load(args.env_kwargs) if args.env_kwargs else None, not args.no_plots,
+        return evaluate(args.env, args.model, args.episodes, args.seed, args.out, args.env_kwargs, not args.no_plots,
                         not args.no_map, (nv, nd), args.map_reps, args.video, unnormalized=args.unnormalized)
+    except ConfigError as exc:  # found before the output folder: a usage error
+        parser.error(str(exc))
     except (RunError, FileNotFoundError) as exc:
         parser.exit(2, f"evaluate.py: error: {exc}\n")

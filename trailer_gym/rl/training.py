@@ -36,9 +36,10 @@ import yaml
 
 import trailer_gym  # noqa: F401  (registers the ids)
 from trailer_gym.common.validation import integer
-from trailer_gym.rl.config import (ALGOS, DEFAULT_ENV, OFF_POLICY, RUN_DEFAULTS, DefaultsHelpFormatter, canonical_id,
-                                   check_applied, frame_stack, load_hyperparams, non_negative_int, parse_literal,
-                                   parse_overrides, positive_int, split_hyperparams)
+from trailer_gym.rl.config import (ALGOS, DEFAULT_ENV, OFF_POLICY, RUN_DEFAULTS, ConfigError, DefaultsHelpFormatter,
+                                   canonical_id, check_applied, check_hyperparams, conf_file_arg, env_arg, frame_stack,
+                                   load_hyperparams, non_negative_int, override_arg, parse_literal, parse_overrides,
+                                   positive_int, split_hyperparams)
 from trailer_gym.rl.paths import RUNS_DIR
 from trailer_gym.rl.protocol import TRAIN_SEEDS, VALIDATION_SEED
 from trailer_gym.rl.residual_hyperparams import residual_settings
@@ -109,6 +110,20 @@ def stack_frames(venv, n_stack: int):
     return VecFrameStack(venv, n_stack) if n_stack > 1 else venv
 
 
+def check_constant_base(base: str, env_id: str, env_kwargs: dict, where: str) -> None:
+    """A residual over ``constant:<c1>``: its c1 checked against the env's own damper range (make_baseline
+    on one env) before a run folder is made, not when the run's envs are built in it."""
+    from trailer_gym.rl.baselines import make_baseline
+
+    env = gym.make(env_id, **env_kwargs)
+    try:
+        make_baseline(base, env, env_id)
+    except ValueError as exc:
+        raise ConfigError(f"{where}: hyperparameter residual={base!r}: {exc}") from exc
+    finally:
+        env.close()
+
+
 # ---------------------------------------------------------------------------------------- run
 def train(env_id: str | None = None, algo: str | None = None, timesteps: int | None = None,
           n_envs: int | None = None, seed: int | None = None, vec: str | None = None,
@@ -161,25 +176,31 @@ def train(env_id: str | None = None, algo: str | None = None, timesteps: int | N
         hp = {**resumed["hyperparams"], **(hyperparams or {})}
     else:
         hp = load_hyperparams(algo, env_id, hyperparams, conf_file)
-    check_applied(hp, f"{algo} hyperparameters of {env_id}")
-    residual = residual_settings(hp)  # checked before a run folder is made
-    n_stack = frame_stack(hp)
-    if residual is not None and not (vec == "native" and is_native(env_id)):
-        raise ValueError(f"hyperparameter residual={residual.base!r} needs the native vector env (--vec native), "
-                         f"got --vec {vec}")
-    if residual is not None:
-        check_residual_env(residual, env_id)
+    where = f"{algo} hyperparameters of {env_id}"
+    check_applied(hp, where)
     if n_envs is not None:
         hp["n_envs"] = n_envs
     if timesteps is not None:
         hp["n_timesteps"] = timesteps
-    hp["n_envs"], hp["n_timesteps"] = int(hp.get("n_envs", 1)), int(float(hp.get("n_timesteps", 1e5)))
-    if hp["n_envs"] < 1 or hp["n_timesteps"] < 1:
-        raise ValueError(f"n_envs and n_timesteps must be >= 1, got {hp['n_envs']} and {hp['n_timesteps']}")
+    hp.setdefault("n_envs", 1)
+    hp.setdefault("n_timesteps", 100_000)  # 1e5: the most common n_timesteps of agents/hyperparams/*.yml
+    hp = check_hyperparams(hp, algo, where)  # keys and values, before a run folder is made
+    try:  # residual_hyperparams / residual raise ValueError: a usage error here, before a run folder
+        residual = residual_settings(hp)
+        if residual is not None:
+            check_residual_env(residual, env_id)
+    except ValueError as exc:
+        raise ConfigError(f"{where}: {exc}") from exc
+    n_stack = frame_stack(hp)
+    if residual is not None and not (vec == "native" and is_native(env_id)):
+        raise ConfigError(f"hyperparameter residual={residual.base!r} needs the native vector env (--vec native), "
+                          f"got --vec {vec}")
+    if residual is not None and residual.base.startswith("constant:"):
+        check_constant_base(residual.base, env_id, parse_literal(hp.get("env_kwargs") or {}), where)
     seed = integer("--seed", seed)
     if not (TRAIN_SEEDS.start <= seed and seed + hp["n_envs"] <= TRAIN_SEEDS.stop):
         # members reset with seed + i: past the training block they would meet validation or test episodes
-        raise ValueError(f"--seed must lie in [{TRAIN_SEEDS.start}, {TRAIN_SEEDS.stop - hp['n_envs']}] with "
+        raise ConfigError(f"--seed must lie in [{TRAIN_SEEDS.start}, {TRAIN_SEEDS.stop - hp['n_envs']}] with "
                          f"{hp['n_envs']} envs (episode seeds seed .. seed + n_envs - 1 stay in the training block "
                          f"{TRAIN_SEEDS.start}-{TRAIN_SEEDS.stop - 1}), got {seed!r}")
     if unnormalized:
@@ -283,7 +304,8 @@ def build_parser() -> argparse.ArgumentParser:
                                             "and agents/README.md). With --resume, the arguments whose default "
                                             "names the resumed run come from its config.yml.",
                                 formatter_class=DefaultsHelpFormatter)
-    p.add_argument("--env", default=None, help=f"env id (namespace optional); default: {RESUMED} {DEFAULT_ENV}")
+    p.add_argument("--env", type=env_arg, default=None,
+                   help=f"env id (namespace optional); default: {RESUMED} {DEFAULT_ENV}")
     p.add_argument("--algo", default=None, choices=ALGOS, help=f"algorithm; default: {RESUMED} ppo")
     p.add_argument("--timesteps", "-n", type=positive_int, default=None,
                    help="override n_timesteps (>= 1; with --resume the new total step target)")
@@ -292,9 +314,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"training seed, 0 .. 10000 - n_envs (the training block of episode seeds); default: {RESUMED} 0")
     p.add_argument("--vec", default=None, choices=["dummy", "subproc", "native"],
                    help=f"vector env; default: {RESUMED} native (dummy for non-trailer_gym ids)")
-    p.add_argument("--hyperparams", "--params", nargs="*", default=[], metavar="KEY=VALUE",
+    p.add_argument("--hyperparams", "--params", nargs="*", type=override_arg, default=[], metavar="KEY=VALUE",
                    help="override hyperparameters (values parsed as YAML)")
-    p.add_argument("-conf", "--conf-file", default=None, help="hyperparameter file; default agents/hyperparams/ALGO.yml")
+    p.add_argument("-conf", "--conf-file", type=conf_file_arg, default=None, help="hyperparameter file; default agents/hyperparams/ALGO.yml")
     p.add_argument("--run-dir", default=None, help="a new run folder; default runs/<algo>_<env>_s<seed>_<date>-<time>-<microseconds> (with --resume "
                         "RUN/model.zip or a checkpoint: RUN itself)")
     p.add_argument("--resume", default=None, metavar="PATH",
@@ -322,7 +344,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> Path | None:
     argv = sys.argv[1:] if argv is None else argv
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
     if args.demo:  # train.py runs trailer_gym.rl.demo itself (the demo imports this module, not the other way round)
         build_parser().error("--demo: run python train.py --demo (trailer_gym/rl/demo.py), not trailer_gym.rl.training.main")
     if args.sweep:
@@ -338,8 +361,10 @@ def main(argv: list[str] | None = None) -> Path | None:
                     verbose=args.verbose, command="python train.py " + " ".join(shlex.quote(a) for a in argv),
                     conf_file=args.conf_file, unnormalized=args.unnormalized, interrupted=interrupted,
                     fresh_replay_buffer=args.fresh_replay_buffer)
+    except ConfigError as exc:  # found before a run folder: a usage error
+        parser.error(str(exc))
     except RunError as exc:
-        build_parser().exit(2, f"train.py: error: {exc}\n")
+        parser.exit(2, f"train.py: error: {exc}\n")
     print(f"run folder: {run}")
     if interrupted:
         sys.exit(INTERRUPTED_EXIT)

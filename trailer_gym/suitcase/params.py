@@ -17,6 +17,24 @@ import numpy as np
 from trailer_gym.common.validation import param_field as _p, require, require_rigid_body_inertia
 
 CABIN = "cabin-size case 55 x 40 x 20 cm, 10 kg (module docstring)"
+# Generous upper bounds of the fields that must be positive: far beyond any suitcase (the realistic
+# draws, SUITCASE_RANGES below, stay within 23 kg, 1.23 m and 1.7 kg m^2); beyond them the model's
+# products overflow (l, b or f = 1e100 gave a NaN initial state, m or g = 1e100 a diverged first step).
+_UPPER = {
+    "m": 1e3,  # [kg] 40 x the 23 kg checked-bag allowance: a loaded cart, not a suitcase
+    "l": 1e3,  # [m] the planar-limit test pulls a 400 m handle (tests/test_suitcase_spatial.py, Housner)
+    "H": 1e3,  # [m] and below l (checked below)
+    "b": 10.0,  # [m] 40 x the realistic 0.23 m (SUITCASE_RANGES); a 20 m axle is no luggage
+    "theta_x": 1e4, "theta_y": 1e4, "theta_z": 1e4,  # [kg m^2] a 1 t box 10 m long: m L^2 / 12 = 8.3e3
+    "wheel_radius": 1.0,  # [m] a 2 m cart wheel; suitcase wheels are 3-5 cm
+    "g": 100.0,  # [m/s^2] 10 g, as TrailerParams
+    "settle_speed": 1.0,  # [m/s] 200 x the default; a faster rebound is a real bounce, not Zeno chatter
+    # Baumgarte roots below 1e4 1/s (500 x the default 20 1/s): max_step stays >= 50 us, so
+    # simulate_suitcase's 1e7-step cap still covers 500 s and its dt range is never (0, 0]
+    "baumgarte_p": 1e8,  # [1/s^2] sqrt: 1e4 1/s
+    "baumgarte_d": 1e4,  # [1/s]
+}
+MAX_OFFSET = 10.0  # [m] |f|: C off the handle-axle plane, as b (the realistic case: 0.15 m)
 
 
 
@@ -50,6 +68,9 @@ class SuitcaseParams:
     baumgarte_p  1/s^2   position gain of the constraint stabilisation                400, suitcase.md#constraints-and-baumgarte-stabilisation
     baumgarte_d  1/s     velocity gain of the constraint stabilisation                40, suitcase.md#constraints-and-baumgarte-stabilisation
     ============ ======= ============================================================ =====================
+
+    Values outside the model's meaning (H >= l, |e| >= l, inertias breaking the triangle inequality)
+    or above the generous upper bounds ``_UPPER`` (|f| <= 10 m) raise ValueError naming the field.
     """
 
     m: float = _p(10.0, "kg", "mass", CABIN)
@@ -75,12 +96,12 @@ class SuitcaseParams:
             if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
                 raise TypeError(f"SuitcaseParams.{f_.name} must be a real number, got {value!r}")
             object.__setattr__(self, f_.name, float(value))
-        for name in ("m", "l", "b", "H", "theta_x", "theta_y", "theta_z", "wheel_radius", "g",
-                     "settle_speed", "baumgarte_p", "baumgarte_d"):
-            self._require(name, lambda x: math.isfinite(x) and x > 0, "a finite number > 0")
+        for name, top in _UPPER.items():  # the fields that must be positive, each with its upper bound
+            self._require(name, lambda x: math.isfinite(x) and 0 < x <= top, f"a finite number > 0 and <= {top:g}")
         self._require("H", lambda x: x < self.l, f"below l = {self.l} m (the handle must reach the road)")
         self._require("e", lambda x: math.isfinite(x) and -self.l < x < self.l, f"in (-l, l) = ({-self.l}, {self.l}) m")
-        self._require("f", math.isfinite, "finite")
+        self._require("f", lambda x: math.isfinite(x) and abs(x) <= MAX_OFFSET,
+                      f"a finite number in [-{MAX_OFFSET:g}, {MAX_OFFSET:g}]")
         self._require("restitution", lambda x: 0.0 <= x <= 1.0, "in [0, 1]")
         require_rigid_body_inertia(self)
 

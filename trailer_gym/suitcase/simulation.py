@@ -137,10 +137,23 @@ def suitcase_initial_state(params: SuitcaseParams, speed: float, psi: float = 0.
         angle = brentq(lambda a: height(sign * a), 0.0, angles[top])
         y[0:4] = rotated(sign * angle)
     mode = S.touching_wheels(y, p, NO_OBSTACLE)
-    return S.project_velocity(y, mode, p, NO_OBSTACLE)
+    y = S.project_velocity(y, mode, p, NO_OBSTACLE)
+    if not np.all(np.isfinite(y)):  # SuitcaseParams' bounds keep this away; blame params, not a caller's x0
+        raise ValueError(f"params give a non-finite initial state (speed {speed} m/s, lift {lift} m): {params!r} "
+                         f"is outside what the model can compute in double precision")
+    return y
 
 
 MAX_SPEED = 10.0  # [m/s] the model is a hand-pulled suitcase: a sprint is the fastest pull
+# RK4 steps of one run: ~20 s of kernel at its ~0.5 M steps/s (measured: 60 s of rolling at dt = 1 ms in
+# 0.11 s on a shared core), as planar_rocking's 1e7; the longest default run, 3600 s at 1 ms, is 3.6e6
+MAX_STEPS = 10**7
+# recorded rows of one run: ~3 GB at the ~760 B a row costs (measured with tracemalloc); 3600 s recorded
+# at every 1 ms step is 3.6e6 rows
+MAX_RECORDS = 4 * 10**6
+# located events of one run: a 24 MB buffer (3 float64 a row), 100 x the default 10000; a settled
+# suitcase has none, a rocking one a few per second (settle_speed ends Zeno sequences)
+MAX_EVENTS = 10**6
 
 
 def max_step(params: SuitcaseParams) -> float:
@@ -171,16 +184,30 @@ def simulate_suitcase(params: SuitcaseParams, t_end: float, speed: float | Speed
     Allowed: 0 < t_end <= 3600 s; 0 < dt <= ``max_step(params)``; speed (and a SpeedProfile's v0) in
     [0, MAX_SPEED] m/s, its acceleration finite (a constant or a callable of t returning one, checked
     at every step); |lateral_hand_acceleration| <= 100 m/s^2; record_every an integer >= 1 (every
-    record_every-th step is recorded, and the last); max_events an integer >= 1 (more events end the run
-    with status "event_overflow"). Anything else raises TypeError or ValueError naming the argument.
+    record_every-th step is recorded, and the last); max_events an integer in [1, MAX_EVENTS = 1e6]
+    (more events end the run with status "event_overflow"). At most MAX_STEPS = 1e7 steps
+    (t_end / dt) and MAX_RECORDS = 4e6 recorded rows (t_end / (dt record_every)). Anything else
+    raises TypeError or ValueError naming the argument.
     """
     if not isinstance(params, SuitcaseParams):
         raise TypeError(f"params must be a SuitcaseParams, got {type(params).__name__}")
     t_end = real("t_end", t_end, 0.0, 3600.0, low_open=True, unit="s")
     limit = max_step(params)
     dt = real("dt", dt, 0.0, limit, low_open=True, unit="s (the RK4 limit of the constraint stabilisation, max_step)")
+    n_steps = math.ceil(t_end / dt - 1e-9)
+    if n_steps > MAX_STEPS:  # dt = 1e-9 s: 1e9 steps, half an hour in the kernel
+        raise ValueError(f"t_end / dt must be at most {MAX_STEPS:.0e} steps (MAX_STEPS), got t_end = {t_end} s / "
+                         f"dt = {dt} s = {n_steps:.3g} steps; raise dt or shorten t_end")
     record_every = integer("record_every", record_every, 1)
+    n_rows = 1 + -(-n_steps // record_every)  # the start, every record_every-th step and the last
+    if n_rows > MAX_RECORDS:
+        raise ValueError(f"t_end / (dt * record_every) must be at most {MAX_RECORDS:.0e} recorded rows (MAX_RECORDS), "
+                         f"got {n_rows:.3g} (t_end = {t_end} s, dt = {dt} s, record_every = {record_every}); "
+                         f"raise record_every")
     max_events = integer("max_events", max_events, 1)
+    if max_events > MAX_EVENTS:  # 10**12 asked numpy for 21.8 TiB
+        raise ValueError(f"max_events must be an integer >= 1 and <= {MAX_EVENTS} (MAX_EVENTS, a 24 MB event "
+                         f"buffer), got {max_events!r}")
     lateral_hand_acceleration = real("lateral_hand_acceleration", lateral_hand_acceleration, -100.0, 100.0,
                                      unit="m/s^2")
     if obstacle is not None and not isinstance(obstacle, SuitcaseObstacle):
@@ -195,13 +222,13 @@ def simulate_suitcase(params: SuitcaseParams, t_end: float, speed: float | Speed
     p = params.to_array()
     obst = NO_OBSTACLE if obstacle is None else obstacle.to_array(params)
     y = suitcase_initial_state(params, profile.v0) if x0 is None else np.array(x0, dtype=np.float64)
-    if y.shape != (S.N_STATE,) or not np.all(np.isfinite(y)):
-        raise ValueError(f"x0 must be a finite array of shape ({S.N_STATE},), got shape {y.shape}")
+    if y.shape != (S.N_STATE,) or not np.all(np.isfinite(y)):  # only a caller's x0 (the default raised above)
+        raise ValueError(f"x0 must be a finite array of shape ({S.N_STATE},), got shape {y.shape}"
+                         + ("" if y.shape != (S.N_STATE,) else " with non-finite entries"))
     touching = S.touching_wheels(y, p, obst)
     mode, _ = S.consistent_mode(y, touching, 0.0, 0.0, p, obst)
     events = np.zeros((max_events, 3))
     stats = np.zeros(1, dtype=np.int64)
-    n_steps = math.ceil(t_end / dt - 1e-9)
     callable_accel = callable(profile.acceleration)
     rows, times, modes, states = [], [], [], []
     t, n_events, status = 0.0, 0, S.OK

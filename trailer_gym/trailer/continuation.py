@@ -33,7 +33,8 @@ import numpy as np
 from trailer_gym.trailer import kernel as kernel
 from trailer_gym.trailer.road import NO_OBSTACLE
 from trailer_gym.trailer.hopf import N_DYNAMIC, HopfCriticality, criticality, hopf_points
-from trailer_gym.trailer.params import TrailerParams
+from trailer_gym.common.validation import boolean, instance, integer, real
+from trailer_gym.trailer.params import MAX_SPEED, TrailerParams
 
 LIFTOFF_FRACTION = 0.01  # a wheel counts as lifted below 1 % of its static load (as in the figures' Fig. 7a)
 
@@ -207,27 +208,31 @@ def periodic_orbits(params: TrailerParams, v_start: float, v_stop: float, *, ds:
     turns ragged (spurious small folds and multiplier flicker). The smoothing width itself
     matters little there: eps = 1 mm and 0.5 mm give the same branch to ~1e-4 (tests).
     """
-    for name, value in (("v_start", v_start), ("v_stop", v_stop)):
-        if not (math.isfinite(value) and value > 0):
-            raise ValueError(f"{name} must be a finite speed > 0 m/s, got {value!r}")
-    for name, value, lo, hi in (("ds", ds, 1e-8, 10.0), ("ds_max", ds_max, 1e-8, 10.0), ("ds_min", ds_min, 1e-12, 1.0),
-                                ("start_roll_deg", start_roll_deg, 1e-4, 10.0), ("dt_max", dt_max, 1e-5, 0.05),
-                                ("tol", tol, 1e-14, 1e-3), ("max_roll_deg", max_roll_deg, 0.1, 80.0)):
-        if not (math.isfinite(value) and lo <= value <= hi):
-            raise ValueError(f"{name} must be in [{lo}, {hi}], got {value!r}")
+    instance("params", params, TrailerParams)
+    v_start = real("v_start", v_start, 0.0, MAX_SPEED, low_open=True, unit="m/s (MAX_SPEED)")
+    v_stop = real("v_stop", v_stop, 0.0, MAX_SPEED, low_open=True, unit="m/s (MAX_SPEED)")
+    # (name, value, low, high): ranges far outside the useful (documented defaults in the middle)
+    checked = {name: real(name, value, lo, hi) for name, value, lo, hi in (
+        ("ds", ds, 1e-8, 10.0), ("ds_max", ds_max, 1e-8, 10.0), ("ds_min", ds_min, 1e-12, 1.0),
+        ("start_roll_deg", start_roll_deg, 1e-4, 10.0), ("dt_max", dt_max, 1e-5, 0.05),
+        ("tol", tol, 1e-14, 1e-3), ("max_roll_deg", max_roll_deg, 0.1, 80.0))}
+    ds, ds_max, ds_min, start_roll_deg, dt_max, tol, max_roll_deg = checked.values()
     if not ds_min <= ds <= ds_max:
         raise ValueError(f"need ds_min <= ds <= ds_max, got {ds_min}, {ds}, {ds_max}")
-    for name, value in (("max_steps", max_steps), ("max_newton", max_newton)):
-        if not (isinstance(value, int) and value >= 1):
-            raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
-    if steps_per_period is not None and not (isinstance(steps_per_period, int) and 20 <= steps_per_period <= 100000):
-        raise ValueError(f"steps_per_period must be None or an integer in [20, 100000], got {steps_per_period!r}")
-    lo_b, hi_b = v_bounds if v_bounds is not None else (max(0.5, min(v_start, v_stop) - 5.0), max(v_start, v_stop) + 5.0)
-    if not (0 < lo_b < hi_b and math.isfinite(hi_b)):
-        raise ValueError(f"v_bounds must satisfy 0 < lo < hi < inf, got {v_bounds!r}")
+    max_steps, max_newton = integer("max_steps", max_steps, 1), integer("max_newton", max_newton, 1)
+    if steps_per_period is not None:  # 20 resolve a cycle poorly; 1e5 per period is ~1 s of kernel per Newton step
+        steps_per_period = integer("steps_per_period", steps_per_period, 20, 100000)
+    stop_at_liftoff = boolean("stop_at_liftoff", stop_at_liftoff)
+    if v_bounds is None:
+        lo_b, hi_b = max(0.5, min(v_start, v_stop) - 5.0), max(v_start, v_stop) + 5.0
+    else:
+        if isinstance(v_bounds, (str, bytes)) or not hasattr(v_bounds, "__len__") or len(v_bounds) != 2:
+            raise TypeError(f"v_bounds must be None or a pair (lo, hi) of speeds [m/s], got {v_bounds!r}")
+        lo_b = real("v_bounds[0]", v_bounds[0], 0.0, low_open=True, unit="m/s (v_bounds = (lo, hi), 0 < lo < hi)")
+        hi_b = real("v_bounds[1]", v_bounds[1], lo_b, low_open=True, unit="m/s (v_bounds = (lo, hi), 0 < lo < hi)")
 
     t0 = time.perf_counter()
-    found = hopf_points(params, max(0.1, v_start - 2.0), v_start + 2.0, resolution=0.25)
+    found = hopf_points(params, max(0.1, v_start - 2.0), min(v_start + 2.0, MAX_SPEED), resolution=0.25)
     if not found:
         raise ValueError(f"no Hopf point within 2 m/s of v_start = {v_start} m/s")
     hp = min(found, key=lambda h: abs(h.v - v_start))

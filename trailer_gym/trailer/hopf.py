@@ -39,7 +39,8 @@ import numpy as np
 from trailer_gym.trailer import kernel as kernel
 from trailer_gym.trailer.road import NO_OBSTACLE
 from trailer_gym.trailer.linear import linearize, state_matrix
-from trailer_gym.trailer.params import TrailerParams
+from trailer_gym.common.validation import instance, integer, real
+from trailer_gym.trailer.params import MAX_SPEED, TrailerParams
 
 N_DYNAMIC = 8  # psi, theta, phi, u and their rates; s is cyclic, v is the parameter
 PITCH_STATES = (1, 5)  # theta, theta_d
@@ -49,14 +50,20 @@ _VANDERMONDE = np.array([_NODES**j / math.factorial(j) for j in range(len(_NODES
 _WEIGHTS = {d: np.linalg.solve(_VANDERMONDE, np.eye(len(_NODES))[d]) for d in (1, 2, 3)}
 
 
+# speeds scanned by hopf_points (unstable_speed_range has the same cap): each an 8x8 eigenproblem, ~85 us of CPU
+# measured on the 2-core dev machine, so a full grid takes ~1.5 min
+MAX_GRID = 1_000_000
+# xtol below this multiple of v_max cannot be met: the bisection bracket stops shrinking at a few ulps of v
+XTOL_FLOOR = 1e-14
+
+
 def _require_speed(name: str, v: float) -> float:
-    v = float(v)
-    if not (math.isfinite(v) and v > 0):
-        raise ValueError(f"{name} must be a finite speed > 0 m/s, got {v!r}")
-    return v
+    return real(name, v, 0.0, low_open=True, unit="m/s")
 
 
-def _require_4dof(params: TrailerParams) -> None:
+def require_4dof(params: TrailerParams) -> None:
+    """Refuse what the Hopf analysis cannot use: a non-TrailerParams, or a rigid hitch (no 4-DoF model)."""
+    instance("params", params, TrailerParams)
     if params.rigid_hitch:
         raise ValueError("params.k1 must be finite (0 < k1 < inf N/m): the Hopf analysis uses the 4-DoF model; "
                          "a rigid hitch (k1 = inf) removes u and its speed-dependent instability")
@@ -68,7 +75,7 @@ def smooth_vector_field(params: TrailerParams, v: float) -> Callable[[np.ndarray
     x = [psi, theta, phi, u, psi_d, theta_d, phi_d, u_d] (eqs. 1-9; a = 0, the travel s is
     cyclic and dropped). Batched: F maps (n, 8) to (n, 8). 4-DoF model only.
     """
-    _require_4dof(params)
+    require_4dof(params)
     v = _require_speed("v", v)
     rows = params.to_array()
 
@@ -166,12 +173,25 @@ def lyapunov_coefficient(field: Callable[[np.ndarray], np.ndarray], x0: np.ndarr
     drop: state indices whose part of the centre-manifold responses (the A^-1 and (2iw - A)^-1
     terms) is removed -- a diagnostic of which non-critical motion sets the sense (default: none).
     """
-    if any(not (isinstance(i, (int, np.integer)) and 0 <= i < np.asarray(x0).size) for i in drop):
-        raise ValueError(f"drop must hold state indices in [0, {np.asarray(x0).size}), got {drop!r}")
-    x0 = np.asarray(x0, dtype=np.float64)
-    if not (isinstance(h, (int, float)) and math.isfinite(h) and 1e-6 <= h <= 0.1):
-        raise ValueError(f"h must be a finite step in [1e-6, 0.1], got {h!r}")
+    if not callable(field):
+        raise TypeError(f"field must be a callable F: (m, N) -> (m, N), got {field!r} ({type(field).__name__})")
+    x0 = _state_vector(x0)
     n = x0.size
+    if isinstance(drop, (str, bytes)) or not hasattr(drop, "__iter__"):
+        raise TypeError(f"drop must be a tuple of state indices in [0, {n}), got {drop!r}")
+    drop = tuple(integer(f"drop[{j}]", i, 0, n - 1) for j, i in enumerate(drop))
+    h = real("h", h, 1e-6, 0.1, unit="(the finite-difference step; see the docstring)")
+    try:
+        f0 = np.asarray(field(x0[None, :]), dtype=np.float64)
+    except Exception as exc:  # noqa: BLE001 -- any failure of the user's field at x0 is reported naming x0
+        raise ValueError(f"x0 (shape {x0.shape}) is not a state of field: field(x0[None, :]) raised "
+                         f"{type(exc).__name__}: {exc}") from exc
+    if f0.shape != (1, n):
+        raise ValueError(f"field must map states (m, {n}) to (m, {n}) like x0, got shape {f0.shape} for (1, {n})")
+    if A is not None:
+        A = np.asarray(A, dtype=np.float64)
+        if A.shape != (n, n) or not np.all(np.isfinite(A)):
+            raise ValueError(f"A must be a finite ({n}, {n}) Jacobian at x0, got shape {A.shape}")
     if A is None:
         A = np.empty((n, n))
         for j in range(n):
@@ -186,6 +206,18 @@ def lyapunov_coefficient(field: Callable[[np.ndarray], np.ndarray], x0: np.ndarr
     q, p = _normalised_vectors(A, omega, q)
     values = [_kuznetsov(_Derivatives(field, x0, step), A, omega, q, p, tuple(drop)) for step in (h, 2.0 * h)]
     return float(values[0]), float(abs(values[0] - values[1])), float(omega), q, p
+
+
+def _state_vector(x0) -> np.ndarray:
+    """x0 as a finite 1-D float array of at least 2 states (a Hopf point needs a pair), or TypeError / ValueError."""
+    try:
+        x = np.asarray(x0, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"x0 must be a finite 1-D array of real numbers, got {x0!r}") from exc
+    if x.ndim != 1 or x.size < 2 or not np.all(np.isfinite(x)):
+        raise ValueError(f"x0 must be a finite 1-D array of at least 2 states, got shape {x.shape}"
+                         + ("" if x.ndim != 1 or x.size < 2 else " with non-finite entries"))
+    return x
 
 
 def _kuznetsov(d: _Derivatives, A: np.ndarray, omega: float, q: np.ndarray, p: np.ndarray,
@@ -261,29 +293,49 @@ def _dre_dv(params: TrailerParams, v: float, lam: complex, q: np.ndarray) -> flo
     return float((np.vdot(p, dA @ q) / np.vdot(p, q)).real)
 
 
+def check_speed_scan(v_min: float, v_max: float, resolution: float) -> tuple[float, float, float]:
+    """(v_min, v_max, resolution) of a ``hopf_points`` scan as floats, or TypeError / ValueError naming the
+    argument: 0 < v_min < v_max <= MAX_SPEED, (v_max - v_min) / MAX_GRID <= resolution <= v_max - v_min."""
+    v_min = real("v_min", v_min, 0.0, MAX_SPEED, low_open=True, high_open=True, unit="m/s (MAX_SPEED)")
+    v_max = real("v_max", v_max, v_min, MAX_SPEED, low_open=True, unit="m/s (above v_min, at most MAX_SPEED)")
+    resolution = real("resolution", resolution, 0.0, v_max - v_min, low_open=True, unit="m/s (at most v_max - v_min)")
+    if (v_max - v_min) / resolution > MAX_GRID:
+        raise ValueError(f"resolution must be >= (v_max - v_min) / {MAX_GRID:.0e} = {(v_max - v_min) / MAX_GRID:.3g} "
+                         f"m/s, got {resolution}")
+    return v_min, v_max, resolution
+
+
 def hopf_points(params: TrailerParams, v_min: float, v_max: float, resolution: float = 0.25,
                 xtol: float = 1e-10, max_iter: int = 200) -> list[HopfPoint]:
     """Speeds in [v_min, v_max] where a complex pair of eq. (16) crosses the imaginary axis.
 
     The count of complex pairs in the open right half-plane is scanned on a grid of
     ``resolution`` m/s (two crossings closer than that can be missed) and each change is bisected
-    to ``xtol`` m/s (at most ``max_iter`` halvings; ``converged`` says whether xtol was met). A
-    change caused by a pair turning into two real roots off the axis is not a Hopf point and is
-    skipped. 4-DoF model only (the rigid hitch has no speed-dependent window, paper §3.2).
-    """
-    _require_4dof(params)
-    v_min, v_max = _require_speed("v_min", v_min), _require_speed("v_max", v_max)
-    if not v_min < v_max:
-        raise ValueError(f"need v_min < v_max, got v_min={v_min}, v_max={v_max}")
-    if not (math.isfinite(resolution) and 0 < resolution <= v_max - v_min):
-        raise ValueError(f"resolution must be in (0, v_max - v_min] = (0, {v_max - v_min}] m/s, got {resolution!r}")
-    if not (isinstance(max_iter, int) and max_iter >= 1):
-        raise ValueError(f"max_iter must be an integer >= 1, got {max_iter!r}")
+    to ``xtol`` m/s (at most ``max_iter`` halvings; ``converged`` says whether xtol was met: a point
+    whose bracket is still wider is returned with converged=False, at the bracket's midpoint). A
+    change caused by a pair turning into two real roots off the axis (the count of complex pairs
+    differs across the bracket) is not a Hopf point and is skipped. 4-DoF model only (the rigid
+    hitch has no speed-dependent window, paper §3.2).
 
-    def count(v: float) -> int:
+    Allowed: 0 < v_min < v_max <= ``MAX_SPEED`` (100 m/s); resolution in (0, v_max - v_min] and at
+    least (v_max - v_min) / 1e6 (``MAX_GRID``); xtol in [1e-14 v_max, resolution] (finer cannot be
+    met in double precision, coarser bisects nothing); max_iter an integer >= 1.
+    """
+    require_4dof(params)
+    v_min, v_max, resolution = check_speed_scan(v_min, v_max, resolution)
+    xtol = real("xtol", xtol, XTOL_FLOOR * v_max, resolution,
+                unit="m/s (from 1e-14 v_max, the double-precision limit, to resolution, the grid)")
+    max_iter = integer("max_iter", max_iter, 1)
+
+    def pair_counts(v: float) -> tuple[int, int]:
+        """(complex pairs in the open right half-plane, complex pairs in all)."""
         lam = np.linalg.eigvals(state_matrix(*linearize(params, v)))
         scale = 1e-9 * max(1.0, float(np.abs(lam).max()))
-        return int(np.sum((lam.real > 0) & (lam.imag > scale)))
+        upper = lam.imag > scale
+        return int(np.sum((lam.real > 0) & upper)), int(np.sum(upper))
+
+    def count(v: float) -> int:
+        return pair_counts(v)[0]
 
     grid = np.linspace(v_min, v_max, max(3, math.ceil((v_max - v_min) / resolution) + 1))
     counts = [count(v) for v in grid]
@@ -297,10 +349,10 @@ def hopf_points(params: TrailerParams, v_min: float, v_max: float, resolution: f
             mid = 0.5 * (lo + hi)
             lo, hi = (mid, hi) if count(mid) == c_lo else (lo, mid)
             iterations += 1
+        if pair_counts(lo)[1] != pair_counts(hi)[1]:
+            continue  # a pair turned into two real roots (or back), not a crossing of the imaginary axis
         v_h = 0.5 * (lo + hi)
         lam, q = _critical_pair(state_matrix(*linearize(params, v_h)))
-        if abs(lam.real) > 1e-6 * abs(lam) + 1e-6:
-            continue  # the count changed through a real pair, not across the imaginary axis
         points.append(HopfPoint(v=float(v_h), omega=float(lam.imag), dre_dv=_dre_dv(params, v_h, lam, q),
                                 converged=bool(hi - lo <= xtol)))
     return points
@@ -312,6 +364,7 @@ def criticality(params: TrailerParams, v: float, h: float = 4e-3) -> HopfCritica
     The equilibrium is the rectilinear motion x = 0 with the static free length of paper §3.
     """
     field = smooth_vector_field(params, v)
+    v = _require_speed("v", v)
     A = state_matrix(*linearize(params, v))
     lam, q_raw = _critical_pair(A)
     if abs(lam.real) > 1e-6 * abs(lam):

@@ -19,8 +19,10 @@ from scipy.optimize import brentq
 
 from trailer_gym.trailer._generated import trailer_3dof as _g3
 from trailer_gym.trailer._generated import trailer_4dof as _g4
-from trailer_gym.common.validation import real
-from trailer_gym.trailer.params import TrailerParams
+from trailer_gym.common.validation import instance, real
+from trailer_gym.trailer.params import MAX_SPEED, TrailerParams
+
+MAX_GRID = 1_000_000  # speeds scanned by unstable_speed_range: ~85 us of CPU each (an 8x8 eigenproblem)
 
 COORDINATES_4DOF = _g4.COORDINATES  # (psi, theta, phi, u)
 COORDINATES_3DOF = _g3.COORDINATES  # (psi, theta, phi)
@@ -28,6 +30,7 @@ COORDINATES_3DOF = _g3.COORDINATES  # (psi, theta, phi)
 
 def linearize(params: TrailerParams, v: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """M, C, K of eq. (10) at towing speed v [m/s]: 4x4 in (psi, theta, phi, u), 3x3 for a rigid hitch."""
+    instance("params", params, TrailerParams)
     v = real("v", v, 0.0, low_open=True, unit="m/s")
     gen = _g3 if params.rigid_hitch else _g4
     values = {name: getattr(params, name) for name in gen.LINEAR_MCK_ARGS if name != "v"}
@@ -78,14 +81,17 @@ def unstable_speed_range(params: TrailerParams, v_min: float = 1.0, v_max: float
     """Speed windows [m/s] in which the rectilinear motion is linearly unstable (Fig. 5b).
 
     Scans max Re(lambda) on a grid of ``resolution`` m/s and refines each sign change with Brent's
-    method; a window reaching v_min or v_max is cut there.
+    method; a window reaching v_min or v_max is cut there. Allowed: 0 < v_min < v_max <= ``MAX_SPEED``
+    (100 m/s), resolution in [(v_max - v_min) / 1e6, (v_max - v_min) / 2].
     """
-    v_min = real("v_min", v_min, 0.0, low_open=True, unit="m/s")
-    v_max = real("v_max", v_max, v_min, low_open=True, unit="m/s (above v_min)")
+    instance("params", params, TrailerParams)
+    v_min = real("v_min", v_min, 0.0, MAX_SPEED, low_open=True, high_open=True, unit="m/s (MAX_SPEED)")
+    v_max = real("v_max", v_max, v_min, MAX_SPEED, low_open=True, unit="m/s (above v_min, at most MAX_SPEED)")
     resolution = real("resolution", resolution, 0.0, (v_max - v_min) / 2, low_open=True,
                       unit="m/s (at most half of v_max - v_min: a coarser grid could miss a window)")
-    if (v_max - v_min) / resolution > 1e6:
-        raise ValueError(f"resolution must be >= (v_max - v_min) / 1e6 = {(v_max - v_min) / 1e6:.3g} m/s, got {resolution}")
+    if (v_max - v_min) / resolution > MAX_GRID:
+        raise ValueError(f"resolution must be >= (v_max - v_min) / {MAX_GRID:.0e} = {(v_max - v_min) / MAX_GRID:.3g} "
+                         f"m/s, got {resolution}")
     growth = lambda v: rightmost_root(params, v).real  # noqa: E731
     grid = np.linspace(v_min, v_max, max(3, math.ceil((v_max - v_min) / resolution) + 1))
     sign = np.array([growth(v) > 0 for v in grid])
@@ -107,13 +113,18 @@ def _rk4_amplification(z: np.ndarray) -> np.ndarray:
     return np.abs(1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24)
 
 
-@functools.lru_cache(maxsize=256)
 def rk4_stable_dt(params: TrailerParams, v: float) -> float:
     """Largest fixed RK4 step [s] that keeps every decaying mode of the linearisation at v decaying.
 
     A necessary condition only: lift-off and the smoothed steps of eq. (9) stiffen the nonlinear
     model further. The tyre damping grows as 1/v, so the bound shrinks at low speed.
     """
+    instance("params", params, TrailerParams)  # before the cache, which would fail on an unhashable argument
+    return _rk4_stable_dt(params, real("v", v, 0.0, low_open=True, unit="m/s"))
+
+
+@functools.lru_cache(maxsize=256)
+def _rk4_stable_dt(params: TrailerParams, v: float) -> float:
     roots = characteristic_roots(params, v)
     decaying = roots[roots.real < 0]
     if decaying.size == 0:
@@ -133,6 +144,7 @@ def critical_stiffnesses(params: TrailerParams) -> tuple[float, float, float]:
     k_cr: pitch overturning; k_cr1, k_cr2: static and dynamic stability loss of the undamped
     (c = 0) rigid-hitch model. Printed as in the paper (docs/model.md#critical-stiffnesses: these are right).
     """
+    instance("params", params, TrailerParams)
     l, b, e, f, h, m, g = params.l, params.b, params.e, params.f, params.h, params.m, params.g
     Tx, Tz, BCD = params.theta_x, params.theta_z, params.B * params.C * params.D
     k_cr = m * g * f / (2 * l**2)  # eq. (14)
@@ -178,6 +190,7 @@ def critical_stiffnesses_numeric(params: TrailerParams, v: float = 20.0, k_max: 
     already unstable there, so max Re does not change sign). k_cr2: the last k where that subsystem
     has any unstable root; found only where it lies above k_cr1 (else ValueError).
     """
+    instance("params", params, TrailerParams)
     v = real("v", v, 0.0, low_open=True, unit="m/s")
     k_max = real("k_max", k_max, 0.0, low_open=True, unit="N/m")
     rigid = params.replace(k1=math.inf, c=0.0)

@@ -20,6 +20,9 @@ FIG5 = "paper Fig. 5"
 # Generous upper bounds of the fields that must be positive (c, c1 may be 0): far beyond any trailer
 _UPPER = {"l": 100.0, "b": 100.0, "h": 100.0, "m": 1e6, "k": 1e9, "c": 1e9, "c1": 1e9, "B": 100.0, "C": 100.0,
           "D": 100.0, "theta_x": 1e9, "theta_y": 1e9, "theta_z": 1e9, "g": 100.0, "eps": 1.0}
+# [m/s] (360 km/h) the highest towing speed the model is run or analysed at: simulation.resolved_speed checks
+# the RK4 step's stability only up to this speed, and no road vehicle tows a trailer faster
+MAX_SPEED = 100.0
 
 
 def static_free_length(l, e, h, m, k, g):

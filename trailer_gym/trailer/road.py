@@ -16,16 +16,17 @@ lies h * theta behind it, a second-order shift).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numba
 import numpy as np
 
 from trailer_gym.common.contour import contour, contour_half_width
+from trailer_gym.common.validation import one_of, real
 
 NO_OBSTACLE = np.array([-1.0, 0.0, 0.0, 1.0])
 SIDES = {"right": 0, "left": 1}
+MAX_TYRE_RADIUS = 10.0  # [m] see Obstacle.__post_init__
 
 
 @dataclass(frozen=True)
@@ -43,17 +44,16 @@ class Obstacle:
     tyre_radius: float = 0.3
 
     def __post_init__(self) -> None:
-        if self.side not in SIDES:
-            raise ValueError(f"Obstacle.side must be one of {sorted(SIDES)}, got {self.side!r}")
-        if not (math.isfinite(self.tyre_radius) and self.tyre_radius > 0):
-            raise ValueError(f"Obstacle.tyre_radius must be a finite number > 0 [m], got {self.tyre_radius!r}")
-        if not (math.isfinite(self.diameter) and 0 < self.diameter < 2 * self.tyre_radius):
-            raise ValueError(
-                f"Obstacle.diameter must be in (0, 2 * tyre_radius) = (0, {2 * self.tyre_radius}) m, "
-                f"got {self.diameter!r}"
-            )
-        if not math.isfinite(self.distance):
-            raise ValueError(f"Obstacle.distance must be finite [m], got {self.distance!r}")
+        # each field is refused by name (a string, a bool or None is not a length) and stored as a float
+        one_of("Obstacle.side", self.side, tuple(SIDES))
+        # 10 m: a wheel of 20 m diameter, far beyond any trailer tyre (like TrailerParams' generous _UPPER);
+        # bounded so that the contour's (r_w + r0)^2 stays finite
+        tyre_radius = real("Obstacle.tyre_radius", self.tyre_radius, 0.0, MAX_TYRE_RADIUS, low_open=True, unit="m")
+        diameter = real("Obstacle.diameter", self.diameter, 0.0, 2 * tyre_radius, low_open=True, high_open=True,
+                        unit="m (below 2 * tyre_radius)")
+        distance = real("Obstacle.distance", self.distance, unit="m")
+        for name, value in (("tyre_radius", tyre_radius), ("diameter", diameter), ("distance", distance)):
+            object.__setattr__(self, name, value)
 
     def to_array(self, l: float) -> np.ndarray:
         """[wheel index, ground-X of the axis, r0, r_w] for the kernel (l: the trailer's towing length)."""

@@ -42,8 +42,11 @@ import numpy as np
 
 from trailer_gym.trailer import analysis
 from trailer_gym.common.executors import Executor, SweepError, serial  # noqa: F401 (SweepError: part of this API)
-from trailer_gym.trailer.params import TrailerParams
-from trailer_gym.trailer.simulation import SimulationResult, initial_state, simulate, simulate_batch
+from trailer_gym.common.validation import instance, integer, real
+from trailer_gym.trailer.hopf import MAX_GRID, require_4dof, check_speed_scan
+from trailer_gym.trailer.params import MAX_SPEED, TrailerParams
+from trailer_gym.trailer.simulation import (MAX_RECORDS, SimulationResult, step_count, default_record_every,
+                                            initial_state, simulate, simulate_batch)
 
 DEFAULT_CHUNK = 64  # trailer runs per kernel call / task (the kernel goes parallel from 32 members on)
 
@@ -78,6 +81,55 @@ def run_chunked(fn: Callable, items: Sequence, common: tuple = (), chunk_size: i
     for part in resolve_executor(executor)(fn, args):
         out.extend(part)
     return out
+
+
+# ---------------------------------------------------------------------------------------------
+# the arguments of the sweeps, checked before any chunk runs (a bad one would else fail every chunk
+# after the others ran, or surface as an error about an empty array)
+
+def _values(name: str, values, low: float | None = None, high: float | None = None, low_open: bool = False,
+            unit: str = "") -> np.ndarray:
+    """``values`` as a non-empty 1-D float array of finite numbers in the range, or TypeError / ValueError."""
+    raw = np.asarray(values) if not isinstance(values, (str, bytes)) else np.asarray(None)
+    if raw.dtype.kind not in "iuf":  # strings, bools, None, ragged or mixed objects
+        raise TypeError(f"{name} must be a non-empty 1-D sequence of numbers{' [' + unit + ']' if unit else ''}, "
+                        f"got {values!r}")
+    arr = raw.astype(np.float64)
+    if arr.ndim != 1 or arr.size == 0:
+        raise ValueError(f"{name} must be a non-empty 1-D sequence of numbers, got shape {arr.shape}")
+    for x in (arr.min(), arr.max(), *arr[~np.isfinite(arr)][:1]):  # the extremes, and a NaN wherever it is
+        real(f"{name} (each value)", float(x), low, high, low_open=low_open, unit=unit)
+    return arr
+
+
+def _check_runs(t_settle: float, window: float, dt: float, runs_per_call: int) -> tuple[float, float, float]:
+    """(t_settle, window, dt) of kicked runs as floats, or TypeError / ValueError naming the argument:
+    0 < dt <= t_settle within simulation.MAX_STEPS steps, 0 < window <= t_settle, and the records of
+    ``runs_per_call`` runs within simulation.MAX_RECORDS."""
+    t_settle = real("t_settle", t_settle, 0.0, low_open=True, unit="s")
+    dt = real("dt", dt, 0.0, t_settle, low_open=True, unit="s (at most t_settle)")
+    n_steps = step_count(t_settle, dt, "t_settle")
+    window = real("window", window, 0.0, t_settle, low_open=True, unit="s (the tail of t_settle measured)")
+    n_rec = 1 + -(-n_steps // min(default_record_every(dt), n_steps))
+    if runs_per_call * n_rec > MAX_RECORDS:
+        raise ValueError(f"chunk_size: {runs_per_call} runs per call x {n_rec} records exceed MAX_RECORDS = "
+                         f"{MAX_RECORDS:.0e} (simulation.py); pass chunk_size <= {MAX_RECORDS // n_rec} or shorten "
+                         f"t_settle = {t_settle} s")
+    return t_settle, window, dt
+
+
+def _roll_deg(name: str, value) -> float:
+    return real(name, value, -90.0, 90.0, low_open=True, high_open=True,
+                unit="deg (|roll| < 90: the strut singularity)")
+
+
+def _check_ef(p: TrailerParams, es, fs) -> tuple[np.ndarray, np.ndarray]:
+    """es, fs as arrays whose every (e, f) makes a valid ``p.replace(e=e, f=f)`` (their ranges are
+    intervals, so the two extreme corners decide)."""
+    es, fs = _values("es", es, unit="m"), _values("fs", fs, unit="m")
+    for e, f in ((es.min(), fs.min()), (es.max(), fs.max())):
+        p.replace(e=float(e), f=float(f))  # ValueError naming TrailerParams.e or .f
+    return es, fs
 
 
 # ---------------------------------------------------------------------------------------------
@@ -135,12 +187,22 @@ def nonlinear_chart(p: TrailerParams, x_name: str, xs: Sequence[float], y_name: 
 
     ``x_name`` / ``y_name``: a ``TrailerParams`` field (e, f, k, c, k1, ...) or ``"v"`` (the towing
     speed; else every point runs at ``speed``). Arrays of shape (len(ys), len(xs)).
+    Arguments are checked before any chunk runs (``_check_runs``): 0 < dt <= t_settle, 0 < window <=
+    t_settle, speeds in (0, MAX_SPEED], |phi0_deg| < 90.
     """
-    xs, ys = np.asarray(xs, float), np.asarray(ys, float)
+    instance("p", p, TrailerParams)
     names = (x_name, y_name)
     for name in names:
-        if name != "v" and name not in TrailerParams.__dataclass_fields__:
+        if not isinstance(name, str) or (name != "v" and name not in TrailerParams.__dataclass_fields__):
             raise ValueError(f"chart axis {name!r} is neither 'v' nor a TrailerParams field")
+    if x_name == y_name:
+        raise ValueError(f"x_name and y_name must differ, got {x_name!r} twice")
+    xs, ys = (_values(f"{axis} ({name})", values, *((0.0, MAX_SPEED, True, "m/s") if name == "v" else ()))
+              for axis, name, values in (("xs", x_name, xs), ("ys", y_name, ys)))
+    speed = real("speed", speed, 0.0, MAX_SPEED, low_open=True, unit="m/s (MAX_SPEED)")
+    phi0_deg = _roll_deg("phi0_deg", phi0_deg)
+    chunk_size = integer("chunk_size", chunk_size, 1)
+    t_settle, window, dt = _check_runs(t_settle, window, dt, min(chunk_size, len(xs) * len(ys)))
     points = []
     for y in ys:
         for x in xs:
@@ -165,6 +227,11 @@ def _fresh_chunk(cases: list[tuple[float, float]], p: TrailerParams, t_settle: f
 def fresh_starts(p: TrailerParams, speeds: np.ndarray, phi0_deg: Sequence[float], t_settle: float, window: float,
                  dt: float, chunk_size: int = DEFAULT_CHUNK, executor: str | Executor | None = None) -> list[tuple]:
     """Independent runs from rest with roll phi0 at every speed: rows (v, phi0_deg, status, amp, lift)."""
+    instance("p", p, TrailerParams)
+    speeds = _values("speeds", speeds, 0.0, MAX_SPEED, low_open=True, unit="m/s")
+    phi0_deg = _values("phi0_deg", phi0_deg, -90.0, 90.0, unit="deg")
+    chunk_size = integer("chunk_size", chunk_size, 1)
+    t_settle, window, dt = _check_runs(t_settle, window, dt, min(chunk_size, len(speeds) * len(phi0_deg)))
     cases = [(float(v), float(a)) for a in phi0_deg for v in speeds]
     return run_chunked(_fresh_chunk, cases, (p, t_settle, window, dt), chunk_size, executor)
 
@@ -210,7 +277,10 @@ def bifurcation_sweeps(p: TrailerParams, speeds: np.ndarray, t_settle: float, wi
     ``down_start_deg`` roll at the highest. A branch that rolls over restarts from the seed.
     Returns {"up": ..., "down": ...}, each with arrays ``amp``, ``lift`` and the list ``status``.
     """
-    speeds = np.asarray(speeds, float)
+    instance("p", p, TrailerParams)
+    speeds = _values("speeds", speeds, 0.0, MAX_SPEED, low_open=True, unit="m/s")
+    t_settle, window, dt = _check_runs(t_settle, window, dt, 1)
+    seed_deg, down_start_deg = _roll_deg("seed_deg", seed_deg), _roll_deg("down_start_deg", down_start_deg)
     n = len(speeds)
     branches = [(np.arange(n), seed_deg), (np.arange(n)[::-1], down_start_deg)]
     up, down = run_chunked(_branch_chunk, branches, (p, speeds, t_settle, window, dt, seed_deg), 1, executor)
@@ -235,7 +305,10 @@ def _ef_points(es, fs) -> list[tuple[float, float]]:
 def stability_chart(p: TrailerParams, es: np.ndarray, fs: np.ndarray, speeds: np.ndarray, chunk_size: int = 16,
                     executor: str | Executor | None = None) -> np.ndarray:
     """max over ``speeds`` of Re(rightmost root), on the grid (len(fs), len(es))."""
-    rows = run_chunked(_rightmost_chunk, _ef_points(es, fs), (p, np.asarray(speeds, float)), chunk_size, executor)
+    instance("p", p, TrailerParams)
+    es, fs = _check_ef(p, es, fs)
+    speeds = _values("speeds", speeds, 0.0, MAX_SPEED, low_open=True, unit="m/s")
+    rows = run_chunked(_rightmost_chunk, _ef_points(es, fs), (p, speeds), chunk_size, executor)
     return np.array(rows).reshape(len(fs), len(es))
 
 
@@ -267,6 +340,9 @@ def criticality_chart(p: TrailerParams, es: np.ndarray, fs: np.ndarray, v_min: f
     with rho = roll / (2 |q_phi|) (an estimate: the continued branch lifts off at a smaller roll,
     7.8 vs 9.4 deg for Fig. 7a).
     """
+    require_4dof(p)
+    es, fs = _check_ef(p, es, fs)
+    v_min, v_max, resolution = check_speed_scan(v_min, v_max, resolution)
     rows = run_chunked(_criticality_chunk, _ef_points(es, fs), (p, v_min, v_max, resolution), chunk_size, executor)
     shape = (len(fs), len(es))
     return dict(kind=np.array([r[0] for r in rows], int).reshape(shape),
@@ -326,6 +402,7 @@ class StiffnessScan:
 
 def stiffness_scan(n_k: int, v: float = 20.0) -> StiffnessScan:
     """Fig. 5a on ``n_k`` log-spaced k in [1e3, 2e5] N/m plus points 0.1 % either side of k_cr1 and k_cr2."""
+    n_k = integer("n_k", n_k, 2, MAX_GRID)
     base = TrailerParams().replace(k1=math.inf)
     k_cr, k_cr1, k_cr2 = analysis.critical_stiffnesses(base)
     ks = np.geomspace(1e3, 2e5, n_k)
@@ -349,6 +426,9 @@ class SpeedScan:
 
 def speed_scan(p: TrailerParams, v_min: float, v_max: float, n: int) -> SpeedScan:
     """``n`` speeds in [v_min, v_max]; the windows from ``analysis.unstable_speed_range`` over the same range."""
+    n = integer("n", n, 2, MAX_GRID)
+    v_min = real("v_min", v_min, 0.0, MAX_SPEED, low_open=True, high_open=True, unit="m/s (MAX_SPEED)")
+    v_max = real("v_max", v_max, v_min, MAX_SPEED, low_open=True, unit="m/s (above v_min, at most MAX_SPEED)")
     vs = np.linspace(v_min, v_max, n)
     return SpeedScan(vs, np.array([analysis.rightmost_root(p, v).real for v in vs]),
                      analysis.unstable_speed_range(p, v_min, v_max))
