@@ -31,7 +31,7 @@ validation episodes instead of 15 (agents/results/README.md).
 until the rule has felt the bump (its rocked flag), so the agent meets the bump exactly as the rule
 does and corrects only the walk after it. Chosen on the validation block: with its correction also
 zeroed there, nothing retrained, the committed SuitcaseSpeedRealistic-v0 agent lost to its rule on 3
-of the 100 validation episodes instead of 8 (agents/results/README.md).
+of the 100 validation episodes instead of 8 (``python bench/residual_gates.py``, agents/results/README.md).
 Needs the native vector env (the baseline is bound to its batched task).
 """
 
