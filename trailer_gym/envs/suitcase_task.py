@@ -316,10 +316,10 @@ class SuitcaseTask:
             self.Y[bad] = np.nan_to_num(self.Y[bad], nan=0.0, posinf=0.0, neginf=0.0)
             self.Y[bad, 0] = 1.0
         self._refresh()
-        self.score(failed, active)
+        reward = self.score(failed, active)
         self._failed = failed
         self._noise.draw(active)
-        return self._reward.copy(), failed.copy()
+        return reward, failed.copy()
 
     def score(self, failed: np.ndarray, active: np.ndarray) -> np.ndarray:
         """The rewards of the current observables and the last step's events and accelerations (their terms
