@@ -40,6 +40,9 @@ dead_reckoning        SuitcaseSpeed           obs omega_x, v + memory + the fart
                                               with the distance summed from the observed speed
 careful_until_rocked  SuitcaseSpeed           as dead_reckoning + whether the case has rocked (|omega_x|
                                               once > 0.05): a felt bump is behind, fast once calm
+careful_until_rocked  SuitcaseSpeed           as careful_until_rocked, its pace and calm threshold tuned
+_tuned                                        per id on training seeds ``protocol.TUNING_SEEDS`` of the
+                                              nominal case (``search_careful_until_rocked``)
 ====================  ======================  ==========================================================
 """
 
@@ -590,7 +593,33 @@ def search_careful_pace(seeds=None, grid=CAREFUL_PACES, **env_kwargs) -> tuple[f
     return max(results, key=lambda p: results[p][0]), results
 
 
+CALMS = (0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0)  # [rad/s] careful_until_rocked_tuned's calm grid (0.3: the registered rule's)
+
+
+def search_careful_until_rocked(env_id: str = "trailer_gym/SuitcaseSpeed-v0", seeds=None, paces=CAREFUL_PACES,
+                                calms=CALMS, **env_kwargs) -> tuple[tuple[float, float], dict[tuple[float, float], tuple[float, int]]]:
+    """``careful_until_rocked``'s pace and calm threshold, the best pair of ``paces`` x ``calms`` by mean return
+    on training seeds of ``env_id`` (one native vector env, one episode each).
+
+    Returns ((pace, calm), {(pace, calm): (mean return, failures)}); seeds as ``search_constant_damper``.
+    Ties keep the earlier pair of the grid (the slower pace, the stricter calm)."""
+    import gymnasium as gym
+
+    from trailer_gym.rl.protocol import TUNING_SEEDS, check_tuning_seeds
+
+    seeds = check_tuning_seeds(TUNING_SEEDS if seeds is None else seeds)
+    env = gym.make_vec(env_id, num_envs=len(seeds), vectorization_mode="vector_entry_point", **env_kwargs)
+    results = {}
+    for pace in paces:
+        for calm in calms:
+            ret, failed = _episodes(env, seeds, CarefulUntilRocked(env.task, float(pace), float(calm)))
+            results[(float(pace), float(calm))] = (float(ret.mean()), int(failed.sum()))
+    env.close()
+    return max(results, key=lambda k: results[k][0]), results
+
+
 _BEST_CONSTANT: dict[tuple, float] = {}
+_TUNED_ROCKED: dict[tuple, tuple[float, float]] = {}
 
 
 def nominal_env_kwargs(task) -> dict:
@@ -651,6 +680,15 @@ def make_baseline(name: str, env: Any, env_id: str | None = None) -> Baseline:
         return DeadReckoning(task)
     if name == "careful_until_rocked":
         return CarefulUntilRocked(task)
+    if name == "careful_until_rocked_tuned":
+        kwargs = nominal_env_kwargs(task)
+        key = (env_id, repr(sorted(kwargs.items())))
+        if key not in _TUNED_ROCKED:
+            _TUNED_ROCKED[key] = search_careful_until_rocked(env_id or "trailer_gym/SuitcaseSpeed-v0", **kwargs)[0]
+        pace, calm = _TUNED_ROCKED[key]
+        ctl = CarefulUntilRocked(task, pace, calm)
+        ctl.name = f"careful_until_rocked_tuned ({pace:g} m/s, calm {calm:g} rad/s)"
+        return ctl
     raise ValueError(f"unknown baseline {name!r}; valid: {', '.join(sorted(BASELINE_NAMES))} or constant:<c1 N s/m>")
 
 
@@ -660,10 +698,12 @@ DEFAULT_BASELINES = {
     "trailer_gym/TrailerSpeed-v0": ["none", "brake", "sway_control", "sway_control_growth"],
     "trailer_gym/TrailerHitchDamper-v0": ["none", "best_constant", "on_off", "skyhook", "groundhook", "lqr_nominal",
                                           "lqr_oracle"],
-    "trailer_gym/SuitcaseSpeed-v0": ["none", "slow", "careful", "dead_reckoning", "careful_until_rocked"],
+    "trailer_gym/SuitcaseSpeed-v0": ["none", "slow", "careful", "dead_reckoning", "careful_until_rocked",
+                                     "careful_until_rocked_tuned"],
     "trailer_gym/TrailerSpeedRealistic-v0": ["none", "brake", "sway_control", "sway_control_growth"],
     "trailer_gym/TrailerHitchDamperRealistic-v0": ["none", "best_constant", "on_off", "skyhook", "groundhook"],
-    "trailer_gym/SuitcaseSpeedRealistic-v0": ["none", "slow", "careful", "dead_reckoning", "careful_until_rocked"],
+    "trailer_gym/SuitcaseSpeedRealistic-v0": ["none", "slow", "careful", "dead_reckoning", "careful_until_rocked",
+                                              "careful_until_rocked_tuned"],
 }
 KNOWS = {
     "none": "nothing: holds the speed (damper: c1 = c1_min)",
@@ -690,6 +730,9 @@ KNOWS = {
                       "distance integrated from the observed speed instead of an odometer",
     "careful_until_rocked": "observation omega_x, v + memory + the scenario's farthest bump: dead_reckoning that "
                             "also takes the bump as behind once |omega_x| has exceeded 0.05 rad/s",
+    "careful_until_rocked_tuned": "as careful_until_rocked, with its pace and calm threshold tuned on training seeds "
+                                  "0-31 of the id's nominal case (search_careful_until_rocked; domain randomisation "
+                                  "off)",
 }
 ORACLES = {"lqr", "lqr_oracle"}
 BASELINE_NAMES = set(KNOWS)
