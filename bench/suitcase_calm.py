@@ -6,7 +6,8 @@
 |omega_x| below ``calm`` (0.3 rad/s, careful_then_fast's value). The residual over it with
 ``residual_from_rocked`` corrects only between the rocking and that latch, and its policies mostly speed up
 there. This prints, per ``calm``, how often the rule with that threshold beats the rule as registered on each
-block's 100 episodes of SuitcaseSpeedRealistic-v0 (docs/benchmark.md#suitcasespeedrealistic-v0).
+block's 100 episodes of SuitcaseSpeedRealistic-v0 (docs/benchmark.md#suitcasespeedrealistic-v0). The baseline
+``careful_until_rocked_tuned`` is the same rule with its pace and calm tuned on training seeds instead.
 """
 
 from __future__ import annotations

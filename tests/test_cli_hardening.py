@@ -85,6 +85,21 @@ def test_a_residual_over_a_bad_constant_is_refused_before_a_run_folder(env_id, n
     ("td3", "noise_std", "abc", r"hyperparameter noise_std must be a finite number >= 0\.0, got 'abc'"),
     ("td3", "noise_type", "gaussian", r"hyperparameter noise_type must be one of \['normal', 'ornstein-uhlenbeck'\]"),
     ("ppo", "env_kwargs", "[1, 2]", r"hyperparameter env_kwargs must be a mapping of env arguments, got \[1, 2\]"),
+    # train_freq 0 failed late (an AssertionError in SB3's collect_rollouts); 0 gradient steps trained nothing
+    ("sac", "train_freq", 0, r"hyperparameter train_freq must be an integer >= 1, got 0"),
+    ("sac", "train_freq", 2.5, r"hyperparameter train_freq must be an integer >= 1, got 2\.5"),
+    ("sac", "train_freq", [0, "step"], r"hyperparameter train_freq\[0\] must be an integer >= 1, got 0"),
+    ("sac", "train_freq", [1, "epoch"], r"hyperparameter train_freq\[1\] must be one of \['episode', 'step'\]"),
+    ("sac", "train_freq", [1, "step", 2], r"hyperparameter train_freq must be an integer >= 1 or \[integer >= 1"),
+    ("sac", "gradient_steps", 0, r"hyperparameter gradient_steps must be -1 \(one per env step collected\) or an "
+                                 r"integer >= 1, got 0"),
+    ("sac", "gradient_steps", -2, r"hyperparameter gradient_steps must be -1 .* or an integer >= 1, got -2"),
+    ("td3", "gradient_steps", "many", r"hyperparameter gradient_steps must be -1 .* got 'many'"),
+    ("ppo", "ent_coef", -0.01, r"hyperparameter ent_coef must be a finite number >= 0\.0, got -0\.01"),
+    ("ppo", "ent_coef", float("nan"), r"hyperparameter ent_coef must be a finite number >= 0\.0, got nan"),
+    ("sac", "ent_coef", "auto_-1", r"hyperparameter ent_coef \(auto_<init>\) init must be a finite number > 0\.0"),
+    ("sac", "ent_coef", "automatic", r"hyperparameter ent_coef must be a finite number >= 0\.0, 'auto' or "
+                                     r"'auto_<init>', got 'automatic'"),
 ])
 def test_a_bad_hyperparameter_value_is_refused_by_key_and_range_before_a_run_folder(algo, key, value, match, tmp_path):
     short = {} if key == "n_timesteps" else {"timesteps": 64}  # the old code trained on: keep it short
@@ -224,3 +239,14 @@ def test_the_checked_entry_points_still_accept_a_good_run(tmp_path):
     assert saved["n_timesteps"] == 64 and saved["hyperparams"]["learning_rate"] == "lin_3e-4"
     text = evaluation.evaluate(DAMPER, ["constant:5000"], episodes=1, out=tmp_path / "out", plots=False, quiet=True)
     assert "constant:5000" in text
+
+
+@pytest.mark.parametrize("algo, given, used", [
+    ("sac", {"train_freq": [4, "episode"]}, {"train_freq": (4, "episode")}),  # rl-zoo3's YAML list: SB3's tuple
+    ("sac", {"train_freq": "8", "gradient_steps": -1}, {"train_freq": 8, "gradient_steps": -1}),
+    ("sac", {"ent_coef": "auto_0.01"}, {"ent_coef": "auto_0.01"}),
+    ("td3", {"gradient_steps": 8.0}, {"gradient_steps": 8}),
+    ("ppo", {"ent_coef": 0.0}, {"ent_coef": 0.0}),
+])
+def test_good_train_freq_gradient_steps_and_ent_coef_values_pass_in_the_form_sb3_takes(algo, given, used):
+    assert config.check_hyperparams(given, algo, "test") == used

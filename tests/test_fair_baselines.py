@@ -116,7 +116,7 @@ def test_every_registered_id_has_default_baselines_that_run_on_it(env_id):
     env = gym.make(env_id)
     obs, _ = env.reset(seed=0)
     for name in DEFAULT_BASELINES[env_id]:
-        if name == "best_constant":  # its tuning search is tested above; here only that it is a fair one
+        if name in ("best_constant", "careful_until_rocked_tuned"):  # their searches are tested on their own
             assert "nominal" in KNOWS[name]
             continue
         action, _ = make_baseline(name, env, env_id).predict(obs)

@@ -125,6 +125,53 @@ def test_bad_realism_settings_are_refused_by_name(env_id, kwargs, error, words):
 
 
 
+DAMPER_REAL = "trailer_gym/TrailerHitchDamperRealistic-v0"
+
+
+def _constant_damper_return(env, seed: int, c1: float) -> float:
+    from trailer_gym.rl.baselines import make_baseline
+
+    obs, _ = env.reset(seed=seed)
+    ctl, state, total = make_baseline(f"constant:{c1:g}", env, DAMPER_REAL), None, 0.0
+    for _ in range(2000):
+        action, state = ctl.predict(obs, state)
+        obs, reward, terminated, truncated, _ = env.step(action)
+        total += reward
+        if terminated or truncated:
+            return total
+    raise AssertionError("the episode did not end")
+
+
+def test_a_drawn_trailer_the_rk4_substep_cannot_integrate_is_redrawn():
+    """Validation episode 10085 first drew a light trailer whose stiffest mode at c1_max lies outside RK4's
+    stability region at the id's 2.5 ms substep (limit 2.35 ms at 12 m/s): held at c1_max it returned
+    -9223 (at 40 substeps, the same vehicle: -2.6), numerical garbage with no termination."""
+    env = gym.make(DAMPER_REAL)
+    config = env.unwrapped.config
+    env.reset(seed=10085)
+    drawn = TrailerParams(**dict(zip(PARAM_NAMES, env.unwrapped.task.params[0].tolist())))
+    assert config.rk4_unstable(drawn) is None
+    assert _constant_damper_return(env, 10085, config.c1_max) > -100.0
+
+
+def test_a_drawn_trailer_that_the_substep_integrates_keeps_its_episode():
+    # the committed test-block rows of the constant damper at c1_max were drawn before the redraw existed
+    import csv
+    from pathlib import Path
+
+    env = gym.make(DAMPER_REAL)
+    for seed in (20000, 20001, 20002):
+        env.reset(seed=seed)
+        assert env.unwrapped.config.rk4_unstable(TrailerParams(**dict(zip(
+            PARAM_NAMES, env.unwrapped.task.params[0].tolist())))) is None
+    rows = Path(__file__).parents[1] / "agents/results/TrailerHitchDamperRealistic-v0/on_off/0.csv"
+    committed = {int(r["seed"]): float(r["return"]) for r in csv.DictReader(rows.open())}
+    from trailer_gym.rl.evaluation import rollout
+
+    ro, _ = rollout(DAMPER_REAL, "on_off", [20000, 20001, 20002])
+    np.testing.assert_allclose(ro.returns, [committed[s] for s in (20000, 20001, 20002)], rtol=1e-9)
+
+
 @pytest.mark.parametrize("env_id", REALISTIC[:2])
 def test_realistic_trailers_are_roadworthy(env_id):
     env = gym.make(env_id)

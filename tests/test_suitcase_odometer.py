@@ -12,7 +12,7 @@ import pytest
 
 import trailer_gym  # noqa: F401
 from trailer_gym.rl.baselines import (CarefulThenFast, CarefulUntilRocked, DeadReckoning, make_baseline,
-                                      search_careful_pace)
+                                      search_careful_pace, search_careful_until_rocked)
 
 SUITCASE = "trailer_gym/SuitcaseSpeed-v0"
 
@@ -149,3 +149,23 @@ def test_careful_until_rocked_speeds_up_once_a_felt_bump_has_calmed_before_the_f
             break
     assert rocking > ctl.rocked and state[0, 3] == 1.0  # the 1 cm bump rocked it and it remembered
     assert latched_at is not None and 0.4 < latched_at < ctl.past  # fast after the bump, before 2 m
+
+
+def test_careful_until_rocked_tuned_is_searched_on_training_seeds_and_a_looser_calm_scores_more():
+    with pytest.raises(ValueError, match="training block"):
+        search_careful_until_rocked(SUITCASE, seeds=[10_000])
+    best, results = search_careful_until_rocked(SUITCASE, paces=(1.1,), calms=(0.3, 1.5))
+    # agents/results/README.md: seeds 0-31, 1.1 m/s: calm 0.3 rad/s 468.8 / 2 failures, calm 1.5: 471.8 / 2
+    assert best == (1.1, 1.5)
+    assert results[(1.1, 0.3)] == (pytest.approx(468.77, abs=0.01), 2)
+    assert results[(1.1, 1.5)] == (pytest.approx(471.79, abs=0.01), 2)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("env_id, pace, calm", [(SUITCASE, 1.1, 1.5), ("trailer_gym/SuitcaseSpeedRealistic-v0", 1.3, 2.0)])
+def test_careful_until_rocked_tuned_takes_the_pair_its_whole_grid_chose_on_the_nominal_case(env_id, pace, calm):
+    # agents/results/README.md (Baseline tuning); the realistic id's drawn cases are not what it is tuned on
+    env = gym.make(env_id)
+    ctl = make_baseline("careful_until_rocked_tuned", env, env_id)
+    assert isinstance(ctl, CarefulUntilRocked) and (ctl.target, ctl.calm) == (pace, calm)
+    assert ctl.name == f"careful_until_rocked_tuned ({pace:g} m/s, calm {calm:g} rad/s)"

@@ -200,7 +200,9 @@ REALISTIC_DOC = """
     suspension, hitch stiffness, tyre cornering stiffness; the load height f as in `{base}`), redrawn
     where the combination would snake even at the lowest towing speed of 5 m/s (`roadworthy`: about
     half of the raw draws do, mostly heavy trailers on a soft hitch, and no speed law could then
-    help); the controller sees the sensor observations only (`obs_mode="sensors"`) with white noise
+    help), and redrawn where the env's fixed RK4 substep cannot integrate it stably at its lowest
+    speed (`TrailerTaskConfig.rk4_unstable`: a light trailer on a stiff damper; about 0.2 % of the
+    damper variant's draws, none of the speed variant's in 3000); the controller sees the sensor observations only (`obs_mode="sensors"`) with white noise
     (`sensor_noise=1`: the standard deviations of `SENSOR_NOISE`, e.g. 0.002 rad/s on the rates,
     0.05 m/s^2 on the accelerations, 0.003 rad on the hitch angle, 0.05 m/s on the speed); and its
     actuator responds with a first-order lag of {lag_text}.
@@ -233,7 +235,10 @@ REALISTIC_DOC = """
 
     ## Version history
 
-    - v0: initial version.
+    - v0: initial version. Since the 2026-12-25 round a drawn vehicle the RK4 substep cannot integrate is
+      redrawn (before, held at c1_max, e.g. validation episode 10085 of the damper variant returned -9223
+      instead of about -2.6, with no termination); an episode whose first draw passes is unchanged, as are
+      all 100 test-block episodes.
     """
 
 

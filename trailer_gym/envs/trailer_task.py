@@ -163,7 +163,23 @@ class TrailerTaskConfig:
         both ends (a stiff damper is a stiff mode: c1_max = 1e7 N s/m diverged within 22 steps)."""
         if self.control == "damper" and vehicle.rigid_hitch:
             raise ValueError(f"{name}: the damper task needs a compliant hitch (k1 finite), got k1 = {vehicle.k1}")
-        lowest = self.min_speed if self.control == "speed" else self.desired_speed.low
+        unstable = self.rk4_unstable(vehicle, name)
+        if unstable:
+            label, damper, limit = unstable
+            fix = " or lower c1_max" if label.startswith("c1_max") else ""
+            raise ValueError(f"{label}: control_dt / substeps = {self.control_dt} / {self.substeps} = "
+                             f"{self.substep_dt:.4g} s exceeds the RK4 stability limit {limit:.4g} s of the vehicle"
+                             f"{damper} at its lowest reachable speed {self.lowest_speed} m/s (analysis.rk4_stable_dt): "
+                             f"raise substeps to at least {math.ceil(self.control_dt / limit)}, lower control_dt{fix}")
+
+    @property
+    def lowest_speed(self) -> float:
+        """[m/s] The lowest speed an episode reaches: min_speed (speed task), the lowest desired speed (damper task)."""
+        return self.min_speed if self.control == "speed" else self.desired_speed.low
+
+    def rk4_unstable(self, vehicle: TrailerParams, name: str = "vehicle") -> tuple[str, str, float] | None:
+        """The first damper setting (both ends of the damper task's range) at which the RK4 substep exceeds
+        ``vehicle``'s stability limit at ``lowest_speed``, as (label, setting text, limit [s]); None if none."""
         if self.control == "speed":
             settings = [(name, vehicle, "")]
         else:
@@ -171,13 +187,10 @@ class TrailerTaskConfig:
                         (f"c1_max ({name})", vehicle.replace(c1=self.c1_max),
                          f" with c1 = c1_max = {self.c1_max:g} N s/m (the damper at action +1)")]
         for label, setting, damper in settings:
-            limit = rk4_stable_dt(setting, lowest)
+            limit = rk4_stable_dt(setting, self.lowest_speed)
             if self.substep_dt > limit:
-                fix = " or lower c1_max" if label.startswith("c1_max") else ""
-                raise ValueError(f"{label}: control_dt / substeps = {self.control_dt} / {self.substeps} = "
-                                 f"{self.substep_dt:.4g} s exceeds the RK4 stability limit {limit:.4g} s of the vehicle"
-                                 f"{damper} at its lowest reachable speed {lowest} m/s (analysis.rk4_stable_dt): raise "
-                                 f"substeps to at least {math.ceil(self.control_dt / limit)}, lower control_dt{fix}")
+                return label, damper, limit
+        return None
 
     def reward_bounds(self) -> dict[str, tuple[float, float]]:
         """Per-step bounds of each reward term and of the total (the env spec's Rewards table)."""
@@ -333,6 +346,21 @@ class TrailerTask:
         raise RuntimeError(f"roadworthy: no vehicle of {MAX_REDRAWS} draws is stable at min_speed = "
                            f"{cfg.min_speed} m/s; widen the ranges or raise min_speed")
 
+    def _redraw_until_integrable(self, vehicle: TrailerParams, f: float, rng: np.random.Generator):
+        """(vehicle, f) redrawn (and kept roadworthy) until the config's RK4 substep is stable for it
+        (``rk4_unstable``): the make-time check covers only the nominal vehicle, and a light, stiffly damped draw
+        would otherwise diverge and count as the controller's failure. The redraws come after the episode's other
+        draws, so an episode whose first draw passes is unchanged (docs/model.md#realistic-variants)."""
+        cfg = self.config
+        for _ in range(MAX_REDRAWS):
+            if not cfg.rk4_unstable(vehicle.replace(f=f)):
+                return vehicle, f
+            vehicle, f = random_vehicle(rng, cfg.vehicle), cfg.load_height.sample(rng)
+            if cfg.roadworthy:
+                vehicle, f = self._redraw_until_roadworthy(vehicle, f, rng)
+        raise RuntimeError(f"no vehicle of {MAX_REDRAWS} draws is integrable with control_dt / substeps = "
+                           f"{cfg.substep_dt:.4g} s at {cfg.lowest_speed} m/s (analysis.rk4_stable_dt); raise substeps")
+
     def _draw_episode(self, i: int, rng: np.random.Generator, options: dict | None) -> None:
         cfg = self.config
         if options is not None and not isinstance(options, dict):  # a list of pairs or a str is no options dict
@@ -351,6 +379,8 @@ class TrailerTask:
         d0 = cfg.obstacle_diameter.sample(rng)
         side = "left" if rng.random() < 0.5 else "right"
         distance = cfg.obstacle_distance.sample(rng)
+        if cfg.domain_randomization:
+            vehicle, f = self._redraw_until_integrable(vehicle, f, rng)
         if "vehicle" in opts:
             if not isinstance(opts["vehicle"], TrailerParams):
                 raise TypeError(f"option vehicle must be a TrailerParams, got {opts['vehicle']!r}")

@@ -180,6 +180,42 @@ def _rate(name: str, value: Any) -> Any:
     return value
 
 
+def _train_freq(name: str, value: Any) -> Any:
+    """SB3's off-policy ``train_freq``: a count >= 1 of steps, or (count, "step" | "episode") (rl-zoo3's YAML
+    list form becomes the tuple SB3 takes). 0 failed late, in SB3's collect_rollouts (an AssertionError after the
+    run folder was made)."""
+    value = parse_literal(value)
+    if isinstance(value, (list, tuple)):
+        if len(value) != 2:
+            raise ValueError(f"{name} must be an integer >= 1 or [integer >= 1, 'step' | 'episode'], got {value!r}")
+        return _count(f"{name}[0]", value[0], 1), one_of(f"{name}[1]", value[1], ("step", "episode"))
+    return _count(name, value, 1)
+
+
+def _gradient_steps(name: str, value: Any) -> int:
+    """SB3's ``gradient_steps``: -1 (as many as env steps collected) or a count >= 1 (0 trains nothing)."""
+    try:
+        steps = _count(name, value, -1)
+    except (TypeError, ValueError):
+        steps = 0
+    if steps == 0:
+        raise ValueError(f"{name} must be -1 (one per env step collected) or an integer >= 1, got {value!r}")
+    return steps
+
+
+def _ent_coef(name: str, value: Any) -> Any:
+    """The entropy coefficient: a finite number >= 0, or SAC / TQC's learned one, ``auto`` or ``auto_<init>``
+    (init finite > 0; SB3 takes its log). Kept as given."""
+    if isinstance(value, str) and value.startswith("auto"):
+        if value != "auto":
+            if not value.startswith("auto_"):
+                raise ValueError(f"{name} must be a finite number >= 0.0, 'auto' or 'auto_<init>', got {value!r}")
+            real(f"{name} (auto_<init>) init", _number(value[5:]), 0.0, low_open=True)
+        return value
+    real(name, _number(value), 0.0)
+    return value
+
+
 # key -> check of its value (returning the value train() uses). Ranges: SB3's argument docs.
 VALUE_CHECKS = {
     # counts of envs, env steps, samples or passes: integers >= 1
@@ -193,6 +229,9 @@ VALUE_CHECKS = {
     "tau": lambda name, v: real(name, _number(v), 0.0, 1.0, low_open=True),  # soft update: 1 = hard copy
     "noise_std": lambda name, v: real(name, _number(v), 0.0),  # the action noise's std (action units)
     "noise_type": lambda name, v: one_of(name, v, ("normal", "ornstein-uhlenbeck")),  # split_hyperparams' two
+    "train_freq": _train_freq,
+    "gradient_steps": _gradient_steps,
+    "ent_coef": _ent_coef,
 }
 
 
