@@ -123,13 +123,14 @@ ROWS = [
     ("sim.record_every -1", sim(record_every=-1), ValueError, r"record_every must be an integer >= 1"),
     ("sim.record_every 0", sim(record_every=0), ValueError, r"record_every must be an integer >= 1"),
     ("sim.record_every 1.5", sim(record_every=1.5), TypeError, r"record_every must be an integer >= 1"),
-    ("sim.max_events 0", sim(max_events=0), ValueError, r"max_events must be an integer >= 1"),
+    ("sim.max_events 0", sim(max_events=0), ValueError, r"max_events must be an integer in \[1, 1000000\], got 0"),
     ("sim.max_events huge", sim(max_events=10**12), ValueError,
-     r"^max_events must be an integer >= 1 and <= 1000000 \(MAX_EVENTS, a 24 MB event buffer\), got 1000000000000"),
-    ("sim.max_events np huge", sim(max_events=np.int64(10**7)), ValueError, r"^max_events must be an integer >= 1 and <= 1000000"),
+     r"^max_events must be an integer in \[1, 1000000\], got 1000000000000"),
+    ("sim.max_events np huge", sim(max_events=np.int64(10**7)), ValueError, r"^max_events must be an integer in \[1, 1000000\]"),
     ("sim.dt tiny", sim(t_end=1.0, dt=1e-9, record_every=10**9), ValueError,
-     r"^t_end / dt must be at most 1e\+07 steps \(MAX_STEPS\), got t_end = 1.0 s / dt = 1e-09 s = 1e\+09 steps"),
-    ("sim.t_end long dt small", sim(t_end=3600.0, dt=1e-4), ValueError, r"^t_end / dt must be at most 1e\+07 steps"),
+     r"^t_end / dt must be <= MAX_STEPS = 1e\+07 RK4 steps \(~20 s of kernel time per run\), got t_end = 1.0 s / "
+     r"dt = 1e-09 s = 1e\+09 steps"),
+    ("sim.t_end long dt small", sim(t_end=3600.0, dt=1e-4), ValueError, r"^t_end / dt must be <= MAX_STEPS = 1e\+07 RK4 steps"),
     ("sim.records", sim(t_end=3600.0, dt=5e-4), ValueError,
      r"^t_end / \(dt \* record_every\) must be at most 4e\+06 recorded rows \(MAX_RECORDS\), got 7.2e\+06"),
     ("sim.x0 shape", sim(x0=np.zeros(3)), ValueError, r"x0 must be a finite array of shape \(11,\)"),
@@ -345,7 +346,7 @@ def test_step_record_and_event_caps_include_their_limits(monkeypatch):
     assert simulate_suitcase(P, 0.01, max_events=np.int64(10**6)).ok  # MAX_EVENTS itself (24 MB), a NumPy integer
     monkeypatch.setattr(simulation, "MAX_STEPS", 10)
     assert len(simulate_suitcase(P, 0.01, dt=1e-3).t) == 11  # 10 steps: the cap itself
-    with pytest.raises(ValueError, match=r"^t_end / dt must be at most 1e\+01 steps"):
+    with pytest.raises(ValueError, match=r"^t_end / dt must be <= MAX_STEPS = 1e\+01 RK4 steps"):
         simulate_suitcase(P, 0.011, dt=1e-3)
     monkeypatch.setattr(simulation, "MAX_STEPS", 10**7)
     monkeypatch.setattr(simulation, "MAX_RECORDS", 4)

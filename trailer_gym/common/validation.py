@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Callable
 
 
@@ -120,3 +121,12 @@ def instance(name: str, value, cls: type) -> object:
     if not isinstance(value, cls):
         raise TypeError(f"{name} must be a {cls.__name__}, got {value!r} ({type(value).__name__})")
     return value
+
+
+def step_count(t_end: float, dt: float, limit: int, cost: str, t_name: str = "t_end") -> int:
+    """Fixed steps of a run, ceil(t_end / dt); ValueError naming ``t_name`` and dt where they ask for more than
+    ``limit`` (``MAX_STEPS`` of the calling simulator, whose kernel time per run ``cost`` states)."""
+    if not t_end / dt <= limit:  # an overflow to inf fails too
+        raise ValueError(f"{t_name} / dt must be <= MAX_STEPS = {limit:.0e} RK4 steps ({cost}), got {t_name} = "
+                         f"{t_end} s / dt = {dt} s = {t_end / dt:.3g} steps: raise dt or shorten {t_name}")
+    return math.ceil(t_end / dt - 1e-9)

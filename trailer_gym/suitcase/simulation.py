@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from trailer_gym.common.validation import integer, one_of, real
+from trailer_gym.common.validation import integer, one_of, real, step_count
 from trailer_gym.trailer.simulation import SpeedProfile, result_repr
 from trailer_gym.common.status import Status
 from trailer_gym.suitcase import spatial as S
@@ -194,20 +194,14 @@ def simulate_suitcase(params: SuitcaseParams, t_end: float, speed: float | Speed
     t_end = real("t_end", t_end, 0.0, 3600.0, low_open=True, unit="s")
     limit = max_step(params)
     dt = real("dt", dt, 0.0, limit, low_open=True, unit="s (the RK4 limit of the constraint stabilisation, max_step)")
-    n_steps = math.ceil(t_end / dt - 1e-9)
-    if n_steps > MAX_STEPS:  # dt = 1e-9 s: 1e9 steps, half an hour in the kernel
-        raise ValueError(f"t_end / dt must be at most {MAX_STEPS:.0e} steps (MAX_STEPS), got t_end = {t_end} s / "
-                         f"dt = {dt} s = {n_steps:.3g} steps; raise dt or shorten t_end")
+    n_steps = step_count(t_end, dt, MAX_STEPS, "~20 s of kernel time per run")  # dt = 1e-9 s: half an hour
     record_every = integer("record_every", record_every, 1)
     n_rows = 1 + -(-n_steps // record_every)  # the start, every record_every-th step and the last
     if n_rows > MAX_RECORDS:
         raise ValueError(f"t_end / (dt * record_every) must be at most {MAX_RECORDS:.0e} recorded rows (MAX_RECORDS), "
                          f"got {n_rows:.3g} (t_end = {t_end} s, dt = {dt} s, record_every = {record_every}); "
                          f"raise record_every")
-    max_events = integer("max_events", max_events, 1)
-    if max_events > MAX_EVENTS:  # 10**12 asked numpy for 21.8 TiB
-        raise ValueError(f"max_events must be an integer >= 1 and <= {MAX_EVENTS} (MAX_EVENTS, a 24 MB event "
-                         f"buffer), got {max_events!r}")
+    max_events = integer("max_events", max_events, 1, MAX_EVENTS)  # MAX_EVENTS: 10**12 asked numpy for 21.8 TiB
     lateral_hand_acceleration = real("lateral_hand_acceleration", lateral_hand_acceleration, -100.0, 100.0,
                                      unit="m/s^2")
     if obstacle is not None and not isinstance(obstacle, SuitcaseObstacle):

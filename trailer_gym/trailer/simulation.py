@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from trailer_gym.common.validation import instance, integer, real, real_type
+from trailer_gym.common.validation import step_count as checked_step_count
 from trailer_gym.trailer.analysis import rk4_stable_dt
 from trailer_gym.trailer import kernel as core
 from trailer_gym.trailer.road import NO_OBSTACLE, Obstacle
@@ -263,11 +264,7 @@ def default_record_every(dt: float) -> int:
 
 def step_count(t_end: float, dt: float, t_name: str = "t_end") -> int:
     """RK4 steps of a run, ceil(t_end / dt); ValueError naming t_end (``t_name``) and dt beyond ``MAX_STEPS``."""
-    if not t_end / dt <= MAX_STEPS:  # an overflow to inf fails too
-        raise ValueError(f"{t_name} / dt must be <= MAX_STEPS = {MAX_STEPS:.0e} RK4 steps (~8 s of kernel time per "
-                         f"run), got {t_name} = {t_end} s / dt = {dt} s = {t_end / dt:.3g} steps: raise dt or shorten "
-                         f"{t_name}")
-    return math.ceil(t_end / dt - 1e-9)
+    return checked_step_count(t_end, dt, MAX_STEPS, "~8 s of kernel time per run", t_name)
 
 
 def _acceleration_path(profile: SpeedProfile, n_steps: int, dt: float) -> np.ndarray:
