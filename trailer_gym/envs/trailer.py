@@ -202,7 +202,8 @@ REALISTIC_DOC = """
     half of the raw draws do, mostly heavy trailers on a soft hitch, and no speed law could then
     help), and redrawn where the env's fixed RK4 substep cannot integrate it stably at its lowest
     speed (`TrailerTaskConfig.rk4_unstable`: a light trailer on a stiff damper; about 0.2 % of the
-    damper variant's draws, none of the speed variant's in 3000); the controller sees the sensor observations only (`obs_mode="sensors"`) with white noise
+    damper variant's draws, none of the speed variant's in 3000); the controller sees the sensor
+    observations only (`obs_mode="sensors"`) with white noise
     (`sensor_noise=1`: the standard deviations of `SENSOR_NOISE`, e.g. 0.002 rad/s on the rates,
     0.05 m/s^2 on the accelerations, 0.003 rad on the hitch angle, 0.05 m/s on the speed); and its
     actuator responds with a first-order lag of {lag_text}.

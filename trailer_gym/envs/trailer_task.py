@@ -348,9 +348,9 @@ class TrailerTask:
 
     def _redraw_until_integrable(self, vehicle: TrailerParams, f: float, rng: np.random.Generator):
         """(vehicle, f) redrawn (and kept roadworthy) until the config's RK4 substep is stable for it
-        (``rk4_unstable``): the make-time check covers only the nominal vehicle, and a light, stiffly damped draw
-        would otherwise diverge and count as the controller's failure. The redraws come after the episode's other
-        draws, so an episode whose first draw passes is unchanged (docs/model.md#realistic-variants)."""
+        (``rk4_unstable``): the make-time check covers only the nominal vehicle, and a light draw on a stiff damper
+        otherwise returned numerically spurious penalties. The redraws come after the episode's other draws, so an
+        episode whose first draw passes is unchanged (docs/model.md#realistic-variants)."""
         cfg = self.config
         for _ in range(MAX_REDRAWS):
             if not cfg.rk4_unstable(vehicle.replace(f=f)):

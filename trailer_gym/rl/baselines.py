@@ -593,11 +593,12 @@ def search_careful_pace(seeds=None, grid=CAREFUL_PACES, **env_kwargs) -> tuple[f
     return max(results, key=lambda p: results[p][0]), results
 
 
-CALMS = (0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0)  # [rad/s] careful_until_rocked_tuned's calm grid (0.3: the registered rule's)
+CALMS = (0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0)  # [rad/s] careful_until_rocked_tuned's calm grid (0.3: the rule's own)
+PaceCalm = tuple[float, float]  # [m/s, rad/s]
 
 
 def search_careful_until_rocked(env_id: str = "trailer_gym/SuitcaseSpeed-v0", seeds=None, paces=CAREFUL_PACES,
-                                calms=CALMS, **env_kwargs) -> tuple[tuple[float, float], dict[tuple[float, float], tuple[float, int]]]:
+                                calms=CALMS, **env_kwargs) -> tuple[PaceCalm, dict[PaceCalm, tuple[float, int]]]:
     """``careful_until_rocked``'s pace and calm threshold, the best pair of ``paces`` x ``calms`` by mean return
     on training seeds of ``env_id`` (one native vector env, one episode each).
 
