@@ -4,7 +4,7 @@ run_seed: 1
 episodes: 100
 first_seed: 20000
 last_seed: 20099
-spec: tqc_residual_careful_until_rocked_tuned_shield_observe_until_latch=/work/train_tree44/runs/sweeps/suitreal_tqc_res_tuned_obs_latch_100k/tqc_SuitcaseSpeedRealistic-v0_s1_279d8_00001/run-attempt0
+spec: tqc_residual_careful_until_rocked_tuned_shield_observe_until_latch=runs/sweeps/suitreal_tqc_res_tuned_obs_latch_100k/runs/tqc_SuitcaseSpeedRealistic-v0_s1
 kind: agent
 knows: 'the observation + what its base careful_until_rocked_tuned knows (as careful_until_rocked,
   with its pace and calm threshold tuned on training seeds 0-31 of the id''s nominal
@@ -13,7 +13,7 @@ knows: 'the observation + what its base careful_until_rocked_tuned knows (as car
   its base (residual_shield), correcting it only until it latches (residual_until_latch)'
 env_kwargs: {}
 label: tqc_residual_careful_until_rocked_tuned_shield_observe_until_latch
-model: /work/train_tree44/runs/sweeps/suitreal_tqc_res_tuned_obs_latch_100k/tqc_SuitcaseSpeedRealistic-v0_s1_279d8_00001/run-attempt0
+model: runs/sweeps/suitreal_tqc_res_tuned_obs_latch_100k/runs/tqc_SuitcaseSpeedRealistic-v0_s1
 trained_config:
   env_id: trailer_gym/SuitcaseSpeedRealistic-v0
   algo: tqc
