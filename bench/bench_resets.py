@@ -1,10 +1,10 @@
-"""What the drawn-vehicle integrability check costs a reset (TrailerTask._redraw_until_integrable).
+"""What the drawn-vehicle integrability check costs a reset (TrailerTaskConfig.rk4_unstable).
 
     python bench/bench_resets.py [--resets 200] [--repeats 3]
 
 Under domain_randomization every drawn trailer is checked against the env's RK4 substep
 (TrailerTaskConfig.rk4_unstable: two eigenvalue problems on the damper task). This times env.reset on the
-randomised ids with the check and, in the same run, with it replaced by a pass-through, and prints the
+randomised ids with the check and, in the same run, with it replaced by "stable", and prints the
 medians and their ratio (docs/model.md#realistic-variants).
 """
 
@@ -15,7 +15,7 @@ import time
 import gymnasium as gym
 
 import trailer_gym  # noqa: F401  (registers the ids)
-from trailer_gym.envs.trailer_task import TrailerTask
+from trailer_gym.envs.trailer_task import TrailerTaskConfig
 
 IDS = ["trailer_gym/TrailerSpeedRealistic-v0", "trailer_gym/TrailerHitchDamperRealistic-v0"]
 
@@ -36,15 +36,15 @@ def main() -> None:
     parser.add_argument("--resets", type=int, default=200)
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
-    checked = TrailerTask._redraw_until_integrable
+    checked = TrailerTaskConfig.rk4_unstable
     for env_id in IDS:
-        env = gym.make(env_id)
+        env = gym.make(env_id)  # its make-time check of the nominal vehicle runs with the real one
         with_check = reset_time(env, args.resets, args.repeats)
-        TrailerTask._redraw_until_integrable = lambda self, vehicle, f, rng: (vehicle, f)
+        TrailerTaskConfig.rk4_unstable = lambda self, vehicle, name="vehicle": None
         try:
             without = reset_time(env, args.resets, args.repeats)
         finally:
-            TrailerTask._redraw_until_integrable = checked
+            TrailerTaskConfig.rk4_unstable = checked
         print(f"{env_id}: reset {with_check * 1e3:.2f} ms with the check, {without * 1e3:.2f} ms without "
               f"(x {with_check / without:.2f})")
 

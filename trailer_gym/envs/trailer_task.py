@@ -37,7 +37,7 @@ TASK_CONSTANTS = ("speed_task", "max_accel", "max_brake", "control_dt", "min_spe
 C = enum.IntEnum("TaskConstant", TASK_CONSTANTS, start=0)
 PENALTY_CAP = 25.0  # each quadratic penalty saturates at 25 reference units squared (5 x its reference value)
 CAUSES = ("",) + core.STATUS_NAMES[1:]  # termination causes by kernel status
-MAX_REDRAWS = 1000  # roadworthy vehicle draws before giving up (about half the realistic draws pass)
+MAX_REDRAWS = 1000  # vehicle draws before giving up (about half the realistic draws are roadworthy)
 EPISODE_STEPS = 800  # 40 s at the default 20 Hz (the registered time limit)
 # Ranges of the config fields beyond "positive" (each checked in TrailerTaskConfig.__post_init__):
 # the top of analysis.unstable_speed_range's default scan, above the 25-40 m/s critical speeds of real
@@ -336,28 +336,21 @@ class TrailerTask:
         for i, rng, opts in zip(members, rngs, options):
             self._draw_episode(i, rng, opts)
 
-    def _redraw_until_roadworthy(self, vehicle: TrailerParams, f: float, rng: np.random.Generator):
-        """(vehicle, f) redrawn until the combination is stable at min_speed (docs/model.md#realistic-variants)."""
+    def _redraw_until_acceptable(self, vehicle: TrailerParams, f: float, rng: np.random.Generator):
+        """(vehicle, f) redrawn until the combination is stable at min_speed (with ``roadworthy``) and the config's
+        RK4 substep is stable for it (``rk4_unstable``: the make-time check covers only the nominal vehicle, and a
+        light draw on a stiff damper otherwise returned numerically spurious penalties). An episode whose first
+        draw passes is unchanged (docs/model.md#realistic-variants)."""
         cfg = self.config
         for _ in range(MAX_REDRAWS):
-            if rightmost_root(vehicle.replace(f=f), cfg.min_speed).real < 0:
+            drawn = vehicle.replace(f=f)
+            roadworthy = not cfg.roadworthy or rightmost_root(drawn, cfg.min_speed).real < 0
+            if roadworthy and not cfg.rk4_unstable(drawn):
                 return vehicle, f
             vehicle, f = random_vehicle(rng, cfg.vehicle), cfg.load_height.sample(rng)
-        raise RuntimeError(f"roadworthy: no vehicle of {MAX_REDRAWS} draws is stable at min_speed = "
-                           f"{cfg.min_speed} m/s; widen the ranges or raise min_speed")
-
-    def _redraw_until_integrable(self, vehicle: TrailerParams, f: float, rng: np.random.Generator):
-        """(vehicle, f) redrawn (and kept roadworthy) until the config's RK4 substep is stable for it
-        (``rk4_unstable``): the make-time check covers only the nominal vehicle, and a light draw on a stiff damper
-        otherwise returned numerically spurious penalties. The redraws come after the episode's other draws, so an
-        episode whose first draw passes is unchanged (docs/model.md#realistic-variants)."""
-        cfg = self.config
-        for _ in range(MAX_REDRAWS):
-            if not cfg.rk4_unstable(vehicle.replace(f=f)):
-                return vehicle, f
-            vehicle, f = random_vehicle(rng, cfg.vehicle), cfg.load_height.sample(rng)
-            if cfg.roadworthy:
-                vehicle, f = self._redraw_until_roadworthy(vehicle, f, rng)
+        if not roadworthy:
+            raise RuntimeError(f"roadworthy: no vehicle of {MAX_REDRAWS} draws is stable at min_speed = "
+                               f"{cfg.min_speed} m/s; widen the ranges or raise min_speed")
         raise RuntimeError(f"no vehicle of {MAX_REDRAWS} draws is integrable with control_dt / substeps = "
                            f"{cfg.substep_dt:.4g} s at {cfg.lowest_speed} m/s (analysis.rk4_stable_dt); raise substeps")
 
@@ -373,14 +366,12 @@ class TrailerTask:
         # draw everything in a fixed order so that options do not shift the random stream
         vehicle = random_vehicle(rng, cfg.vehicle) if cfg.domain_randomization else cfg.vehicle
         f = cfg.load_height.sample(rng)
-        if cfg.roadworthy and cfg.domain_randomization:
-            vehicle, f = self._redraw_until_roadworthy(vehicle, f, rng)
+        if cfg.domain_randomization:
+            vehicle, f = self._redraw_until_acceptable(vehicle, f, rng)
         v_des = cfg.desired_speed.sample(rng)
         d0 = cfg.obstacle_diameter.sample(rng)
         side = "left" if rng.random() < 0.5 else "right"
         distance = cfg.obstacle_distance.sample(rng)
-        if cfg.domain_randomization:
-            vehicle, f = self._redraw_until_integrable(vehicle, f, rng)
         if "vehicle" in opts:
             if not isinstance(opts["vehicle"], TrailerParams):
                 raise TypeError(f"option vehicle must be a TrailerParams, got {opts['vehicle']!r}")
