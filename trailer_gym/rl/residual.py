@@ -112,12 +112,19 @@ def require_rocked_flag(base: Baseline | str) -> None:
                          f"(careful_until_rocked), not {getattr(base, 'name', base)}")
 
 
-def check_residual_env(settings: ResidualSettings, env_id: str) -> None:
-    """The settings' fit to ``env_id``, checked before a run starts (a run folder is made)."""
-    if settings.shield or settings.from_rocked:
-        env = gym.make(env_id)
+def check_residual_env(settings: ResidualSettings, env_id: str, env_kwargs: dict | None = None) -> None:
+    """The settings' fit to ``env_id`` built with the run's ``env_kwargs``, checked before a run starts (a run
+    folder is made): a ``constant:<c1>`` base against this env's damper range, the shield, the rocked flag."""
+    constant = settings.base.startswith("constant:")
+    if settings.shield or settings.from_rocked or constant:
+        env = gym.make(env_id, **(env_kwargs or {}))
         try:
             task = find_task(env)
+            if constant:
+                try:
+                    make_baseline(settings.base, env, env_id)
+                except ValueError as exc:
+                    raise ValueError(f"hyperparameter residual={settings.base!r}: {exc}") from exc
             if settings.shield:
                 require_speed_task(task)
             if settings.from_rocked:  # a damper rule keeps no rocked flag (and best_constant would search first)

@@ -110,20 +110,6 @@ def stack_frames(venv, n_stack: int):
     return VecFrameStack(venv, n_stack) if n_stack > 1 else venv
 
 
-def check_constant_base(base: str, env_id: str, env_kwargs: dict, where: str) -> None:
-    """A residual over ``constant:<c1>``: its c1 checked against the env's own damper range (make_baseline
-    on one env) before a run folder is made, not when the run's envs are built in it."""
-    from trailer_gym.rl.baselines import make_baseline
-
-    env = gym.make(env_id, **env_kwargs)
-    try:
-        make_baseline(base, env, env_id)
-    except ValueError as exc:
-        raise ConfigError(f"{where}: hyperparameter residual={base!r}: {exc}") from exc
-    finally:
-        env.close()
-
-
 # ---------------------------------------------------------------------------------------- run
 def train(env_id: str | None = None, algo: str | None = None, timesteps: int | None = None,
           n_envs: int | None = None, seed: int | None = None, vec: str | None = None,
@@ -188,15 +174,13 @@ def train(env_id: str | None = None, algo: str | None = None, timesteps: int | N
     try:  # residual_hyperparams / residual raise ValueError: a usage error here, before a run folder
         residual = residual_settings(hp)
         if residual is not None:
-            check_residual_env(residual, env_id)
+            check_residual_env(residual, env_id, parse_literal(hp.get("env_kwargs") or {}))
     except ValueError as exc:
         raise ConfigError(f"{where}: {exc}") from exc
     n_stack = frame_stack(hp)
     if residual is not None and not (vec == "native" and is_native(env_id)):
         raise ConfigError(f"hyperparameter residual={residual.base!r} needs the native vector env (--vec native), "
                           f"got --vec {vec}")
-    if residual is not None and residual.base.startswith("constant:"):
-        check_constant_base(residual.base, env_id, parse_literal(hp.get("env_kwargs") or {}), where)
     seed = integer("--seed", seed)
     if not (TRAIN_SEEDS.start <= seed and seed + hp["n_envs"] <= TRAIN_SEEDS.stop):
         # members reset with seed + i: past the training block they would meet validation or test episodes
