@@ -288,7 +288,7 @@ def _schedule(value: Any):
     if isinstance(value, str) and value.startswith("lin_"):
         start = float(value[4:])
         return lambda progress: progress * start
-    return float(value) if isinstance(value, str) and re.fullmatch(r"[-+0-9.eE]+", value) else value
+    return _number(value)  # check_hyperparams' VALUE_CHECKS (_rate) has checked it
 
 
 def split_hyperparams(hp: dict[str, Any], action_dim: int) -> tuple[dict[str, Any], dict[str, Any]]:
