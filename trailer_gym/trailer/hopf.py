@@ -38,7 +38,7 @@ import numpy as np
 
 from trailer_gym.trailer import kernel as kernel
 from trailer_gym.trailer.road import NO_OBSTACLE
-from trailer_gym.trailer.linear import linearize, state_matrix
+from trailer_gym.trailer.linear import check_speed_scan, linearize, state_matrix
 from trailer_gym.common.validation import instance, integer, real
 from trailer_gym.trailer.params import MAX_SPEED, TrailerParams
 
@@ -50,9 +50,6 @@ _VANDERMONDE = np.array([_NODES**j / math.factorial(j) for j in range(len(_NODES
 _WEIGHTS = {d: np.linalg.solve(_VANDERMONDE, np.eye(len(_NODES))[d]) for d in (1, 2, 3)}
 
 
-# speeds scanned by hopf_points (unstable_speed_range has the same cap): each an 8x8 eigenproblem, ~85 us of CPU
-# measured on the 2-core dev machine, so a full grid takes ~1.5 min
-MAX_GRID = 1_000_000
 # xtol below this multiple of v_max cannot be met: the bisection bracket stops shrinking at a few ulps of v
 XTOL_FLOOR = 1e-14
 
@@ -291,18 +288,6 @@ def _dre_dv(params: TrailerParams, v: float, lam: complex, q: np.ndarray) -> flo
     lamT, vecsT = np.linalg.eig(A.T)
     p = vecsT[:, int(np.argmin(np.abs(lamT - np.conj(lam))))]  # A^T p = conj(lam) p, i.e. p^H A = lam p^H
     return float((np.vdot(p, dA @ q) / np.vdot(p, q)).real)
-
-
-def check_speed_scan(v_min: float, v_max: float, resolution: float) -> tuple[float, float, float]:
-    """(v_min, v_max, resolution) of a ``hopf_points`` scan as floats, or TypeError / ValueError naming the
-    argument: 0 < v_min < v_max <= MAX_SPEED, (v_max - v_min) / MAX_GRID <= resolution <= v_max - v_min."""
-    v_min = real("v_min", v_min, 0.0, MAX_SPEED, low_open=True, high_open=True, unit="m/s (MAX_SPEED)")
-    v_max = real("v_max", v_max, v_min, MAX_SPEED, low_open=True, unit="m/s (above v_min, at most MAX_SPEED)")
-    resolution = real("resolution", resolution, 0.0, v_max - v_min, low_open=True, unit="m/s (at most v_max - v_min)")
-    if (v_max - v_min) / resolution > MAX_GRID:
-        raise ValueError(f"resolution must be >= (v_max - v_min) / {MAX_GRID:.0e} = {(v_max - v_min) / MAX_GRID:.3g} "
-                         f"m/s, got {resolution}")
-    return v_min, v_max, resolution
 
 
 def hopf_points(params: TrailerParams, v_min: float, v_max: float, resolution: float = 0.25,

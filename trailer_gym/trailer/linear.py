@@ -22,7 +22,9 @@ from trailer_gym.trailer._generated import trailer_4dof as _g4
 from trailer_gym.common.validation import instance, real
 from trailer_gym.trailer.params import MAX_SPEED, TrailerParams
 
-MAX_GRID = 1_000_000  # speeds scanned by unstable_speed_range: ~85 us of CPU each (an 8x8 eigenproblem)
+# speeds of one scan (unstable_speed_range, hopf_points, the sweeps' grids): ~85 us of CPU each (an 8x8
+# eigenproblem, measured on the 2-core dev machine), so a full grid takes ~1.5 min
+MAX_GRID = 1_000_000
 
 COORDINATES_4DOF = _g4.COORDINATES  # (psi, theta, phi, u)
 COORDINATES_3DOF = _g3.COORDINATES  # (psi, theta, phi)
@@ -76,6 +78,19 @@ def rightmost_root(params: TrailerParams, v: float, coords: Sequence[str] | None
     return complex(roots[np.argmax(roots.real)])
 
 
+def check_speed_scan(v_min: float, v_max: float, resolution: float, coarsest: float = 1.0,
+                     why: str = "at most v_max - v_min") -> tuple[float, float, float]:
+    """(v_min, v_max, resolution) of a scan over speed as floats, or TypeError / ValueError naming the argument:
+    0 < v_min < v_max <= MAX_SPEED, (v_max - v_min) / MAX_GRID <= resolution <= coarsest * (v_max - v_min)."""
+    v_min = real("v_min", v_min, 0.0, MAX_SPEED, low_open=True, high_open=True, unit="m/s (MAX_SPEED)")
+    v_max = real("v_max", v_max, v_min, MAX_SPEED, low_open=True, unit="m/s (above v_min, at most MAX_SPEED)")
+    resolution = real("resolution", resolution, 0.0, coarsest * (v_max - v_min), low_open=True, unit=f"m/s ({why})")
+    if (v_max - v_min) / resolution > MAX_GRID:
+        raise ValueError(f"resolution must be >= (v_max - v_min) / {MAX_GRID:.0e} = {(v_max - v_min) / MAX_GRID:.3g} "
+                         f"m/s, got {resolution}")
+    return v_min, v_max, resolution
+
+
 def unstable_speed_range(params: TrailerParams, v_min: float = 1.0, v_max: float = 60.0,
                          resolution: float = 0.25) -> list[tuple[float, float]]:
     """Speed windows [m/s] in which the rectilinear motion is linearly unstable (Fig. 5b).
@@ -85,13 +100,8 @@ def unstable_speed_range(params: TrailerParams, v_min: float = 1.0, v_max: float
     (100 m/s), resolution in [(v_max - v_min) / 1e6, (v_max - v_min) / 2].
     """
     instance("params", params, TrailerParams)
-    v_min = real("v_min", v_min, 0.0, MAX_SPEED, low_open=True, high_open=True, unit="m/s (MAX_SPEED)")
-    v_max = real("v_max", v_max, v_min, MAX_SPEED, low_open=True, unit="m/s (above v_min, at most MAX_SPEED)")
-    resolution = real("resolution", resolution, 0.0, (v_max - v_min) / 2, low_open=True,
-                      unit="m/s (at most half of v_max - v_min: a coarser grid could miss a window)")
-    if (v_max - v_min) / resolution > MAX_GRID:
-        raise ValueError(f"resolution must be >= (v_max - v_min) / {MAX_GRID:.0e} = {(v_max - v_min) / MAX_GRID:.3g} "
-                         f"m/s, got {resolution}")
+    v_min, v_max, resolution = check_speed_scan(
+        v_min, v_max, resolution, 0.5, "at most half of v_max - v_min: a coarser grid could miss a window")
     growth = lambda v: rightmost_root(params, v).real  # noqa: E731
     grid = np.linspace(v_min, v_max, max(3, math.ceil((v_max - v_min) / resolution) + 1))
     sign = np.array([growth(v) > 0 for v in grid])

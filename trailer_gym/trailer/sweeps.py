@@ -43,7 +43,8 @@ import numpy as np
 from trailer_gym.trailer import analysis
 from trailer_gym.common.executors import Executor, SweepError, serial  # noqa: F401 (SweepError: part of this API)
 from trailer_gym.common.validation import instance, integer, real
-from trailer_gym.trailer.hopf import MAX_GRID, require_4dof, check_speed_scan
+from trailer_gym.trailer.hopf import require_4dof
+from trailer_gym.trailer.linear import MAX_GRID, check_speed_scan
 from trailer_gym.trailer.params import MAX_SPEED, TrailerParams
 from trailer_gym.trailer.simulation import (MAX_RECORDS, SimulationResult, step_count, default_record_every,
                                             initial_state, simulate, simulate_batch)
